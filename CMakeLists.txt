@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(arap_editor LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ARAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ARAP_BUILD_TESTS "Build the tests" ON)
+option(ARAP_BUILD_BENCH "Build the benchmarks" ON)
+
+if(ARAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings for our own targets only; third-party headers come in as SYSTEM includes.
+add_library(arap_warnings INTERFACE)
+target_compile_options(arap_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Dependencies)
+
+add_subdirectory(arap)
+add_subdirectory(engine)
+
+if(ARAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ARAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,46 @@
+#pragma once
+// The local step: fit a rotation per vertex to the current positions, then form the right-hand
+// side of the global step. CPU and GPU implementations share this interface.
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "arap/mesh.hpp"
+#include "arap/model.hpp"
+
+namespace arap {
+
+/// #V by 9: R_i row-major (R(r, c) at column 3r + c).
+using Rotations = Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::RowMajor>;
+
+struct FitRequest {
+  Positions* rhs = nullptr;        // #V by 3, required: b_i
+  Rotations* rotations = nullptr;  // optional: R_i
+  double* energy = nullptr;        // optional: E(current, R(current))
+};
+
+class LocalStep {
+ public:
+  virtual ~LocalStep() = default;
+  /// "cpu", "gpu (device name)", ...
+  virtual std::string name() const = 0;
+  /// Fits R_i to `current` (#V by 3) and writes what `out` asks for.
+  ///   spokes:          b_i = Σ_j w_ij/2 (R_i + R_j)(p_i − p_j)
+  ///   spokes_and_rims: b_i = Σ_{f∋i} Σ_{j∈f, j≠i} c^f_ij/3 (R_a + R_b + R_c)(p_i − p_j)
+  /// where p are rest positions and a, b, c the corners of f.
+  virtual void fit(const Positions& current, const FitRequest& out) = 0;
+};
+
+/// The reference implementation: covariance, 3×3 SVD and R_i = V Uᵀ with the reflection case
+/// fixed, in parallel over vertices. The model must outlive the step.
+std::unique_ptr<LocalStep> makeCpuLocalStep(const ArapModel& model);
+
+/// Closest rotation to a 3×3 covariance S = Σ w e eᵀ' (rest × deformed): with S = U Σ Vᵀ,
+/// R = V Uᵀ, flipping the column of U of the smallest singular value when det would be −1.
+Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& covariance);
+
+/// E(current) with rotations refit from `current` (the energy reported beside a result).
+double arapEnergy(const ArapModel& model, const Positions& current);
+
+}  // namespace arap

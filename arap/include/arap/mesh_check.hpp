@@ -1,0 +1,31 @@
+#pragma once
+// Validation report of `arap check MESH`: what a user needs to know before deforming a mesh.
+#include <cstddef>
+#include <string>
+
+#include "arap/mesh.hpp"
+
+namespace arap {
+
+struct MeshReport {
+  std::size_t vertices = 0;
+  std::size_t faces = 0;
+  std::size_t edges = 0;
+  std::size_t components = 0;          // connected through faces; isolated vertices not counted
+  std::size_t boundaryLoops = 0;
+  std::size_t boundaryEdges = 0;
+  std::size_t nonManifoldEdges = 0;    // edges shared by more than two faces
+  std::size_t nonManifoldVertices = 0; // vertices whose faces form more than one fan
+  std::size_t degenerateFaces = 0;     // zero area (including repeated indices)
+  std::size_t unreferencedVertices = 0;
+  std::size_t negativeCotanEdges = 0;  // w_ij = ½(cot α + cot β) < 0, one term on a boundary
+};
+
+MeshReport checkMesh(const Mesh& mesh);
+
+/// The report as a JSON object (keys in snake_case).
+std::string toJson(const MeshReport& report);
+/// The report as human-readable lines.
+std::string toText(const MeshReport& report);
+
+}  // namespace arap

@@ -1,0 +1,27 @@
+#pragma once
+// Reading and writing meshes. OBJ keeps the order of the `v` lines exactly (scenario vertex
+// indices rely on it) and welds nothing; PLY, OFF and STL are read through assimp, and STL (a
+// triangle soup) is welded by exact position, which renumbers its vertices. Polygons are
+// triangulated as fans. Writing supports OBJ and PLY and is atomic (temporary file + rename).
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "arap/mesh.hpp"
+#include "arap/result.hpp"
+
+namespace arap {
+
+/// Reads OBJ, PLY, OFF or STL by extension. An unusable mesh (unreadable, no faces, an index out
+/// of range, a non-finite coordinate, a malformed line) is an Error "FILE:LINE: what is wrong"
+/// (the line is left out where the format has none to give).
+Result<Mesh> readMesh(const std::filesystem::path& path);
+
+/// Writes OBJ or PLY (by extension) with coordinates in full precision (%.17g), atomically.
+Result<void> writeMesh(const std::filesystem::path& path, const Mesh& mesh);
+
+/// Writes `contents` to `path` atomically: a temporary file in the same folder, then rename.
+/// Nothing is left behind on failure.
+Result<void> writeFileAtomically(const std::filesystem::path& path, std::string_view contents);
+
+}  // namespace arap

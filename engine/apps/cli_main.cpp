@@ -1,0 +1,50 @@
+// The `arap` command-line tool: deform, check, render, bench, edit.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+
+namespace app {
+
+int badInput(const std::string& message) {
+  std::cerr << "error: " << message << '\n';
+  return 2;
+}
+
+int internalFailure(const std::string& message) {
+  std::cerr << "error: " << message << '\n';
+  return 1;
+}
+
+}  // namespace app
+
+int main(int argc, char** argv) {
+  CLI::App cli{"As-rigid-as-possible surface deformation", "arap"};
+  cli.require_subcommand(1);
+  app::CommandRunner runner;
+  app::registerDeform(cli, runner);
+  app::registerCheck(cli, runner);
+  app::registerBench(cli, runner);
+#ifdef ARAP_WITH_RENDER
+  app::registerRender(cli, runner);
+#endif
+#ifdef ARAP_WITH_EDITOR
+  app::registerEdit(cli, runner);
+#endif
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "error: " << e.what() << " (see arap --help)\n";
+    return 2;
+  }
+  try {
+    return runner.run ? runner.run() : app::badInput("no command given");
+  } catch (const std::exception& e) {
+    return app::internalFailure(e.what());
+  }
+}

@@ -1,0 +1,46 @@
+#pragma once
+// Loading a scenario (or a bare mesh) and deforming it: shared by `deform`, `render` and `bench`.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "arap/deformer.hpp"
+#include "arap/mesh.hpp"
+#include "arap/model.hpp"
+#include "arap/scenario.hpp"
+#include "backend.hpp"
+
+namespace app {
+
+struct DeformOptions {
+  std::filesystem::path scenarioPath;
+  std::filesystem::path meshRoot;  // empty: the scenario's folder, then its parent
+  int iterations = -1;             // < 0: the scenario's own count
+  double tolerance = 0;            // relative energy change that stops early; 0: never
+  Backend backend = Backend::Auto;
+  std::string deviceName;
+  bool progress = true;  // a line on stderr per iteration once the run passes one second
+};
+
+struct DeformResult {
+  arap::Scenario scenario;
+  std::filesystem::path meshPath;
+  std::unique_ptr<arap::ArapModel> model;
+  std::string backend;  // "cpu" or "gpu"
+  std::string solver;
+  double factorizeMs = 0;
+  std::size_t freeVertices = 0;
+  std::vector<arap::IterationStats> iterations;
+  double energy = 0;     // final, rotations refit
+  arap::Positions deformed;  // #V by 3
+};
+
+/// Loads, validates and deforms. Every failure is bad input (exit 2) except where noted in the
+/// message.
+arap::Result<DeformResult> deformScenario(const DeformOptions& options);
+
+/// Parses cpu|gpu|auto.
+arap::Result<Backend> parseBackend(const std::string& name);
+
+}  // namespace app

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package the build, the tests and the tools need. Idempotent, no prompts.
+set -euo pipefail
+packages=(
+  cmake g++ make pkg-config
+  libeigen3-dev libsuitesparse-dev libmetis-dev libopenblas0-pthread
+  libtinyobjloader-dev libassimp-dev nlohmann-json3-dev libcli11-dev libstb-dev
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslc glslang-tools spirv-tools
+  libglfw3-dev libglm-dev libimgui-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  xvfb xauth
+)
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  $sudo apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
