@@ -1,7 +1,9 @@
 #pragma once
 // Buffers asked for by intent rather than by memory flags.
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
+#include <optional>
 #include <span>
 
 #include <vulkan/vulkan_raii.hpp>
@@ -16,10 +18,28 @@ enum class MemoryIntent {
   Readback,     // host-visible and cached, read by the CPU
 };
 
+/// Auto maps host-visible memory; Staged never maps, so that every transfer goes through a
+/// staging copy as on a discrete GPU (tests use it to exercise that path on any device).
+enum class HostAccess { Auto, Staged };
+
+/// The memory type for `intent` among those allowed by `typeBits` (a buffer's
+/// memoryTypeBits), or nullopt when none fits. Required properties per intent:
+///   DeviceLocal: none; prefers device-local without host access, then device-local at all.
+///   Upload:      host-visible + host-coherent; prefers uncached.
+///   Readback:    host-visible + host-coherent; prefers host-cached.
+/// Among equal candidates the lowest index wins (the order the driver ranks them in).
+std::optional<std::uint32_t> findMemoryType(const vk::PhysicalDeviceMemoryProperties& memory,
+                                            std::uint32_t typeBits, MemoryIntent intent);
+
+/// One buffer with its own memory allocation (no sub-allocation: the buffers here are few and
+/// long-lived). Host-visible memory stays mapped for the buffer's life. DeviceLocal buffers
+/// always get transfer-src/dst usage so that upload() and download() can go through staging.
 class Buffer {
  public:
+  /// Throws vk::SystemError when the allocation fails and std::runtime_error when no memory
+  /// type fits; `size` must be > 0.
   Buffer(const Context& context, vk::DeviceSize size, vk::BufferUsageFlags usage,
-         MemoryIntent intent);
+         MemoryIntent intent, HostAccess access = HostAccess::Auto);
   Buffer(Buffer&&) noexcept = default;
   Buffer& operator=(Buffer&&) noexcept = default;
 
@@ -36,6 +56,12 @@ class Buffer {
   void upload(const Context& context, std::span<const T> data) {
     upload(context, data.data(), data.size_bytes());
   }
+  /// Reads bytes: a memcpy where host-visible, else a staging copy (submits and waits).
+  void download(const Context& context, void* data, vk::DeviceSize bytes,
+                vk::DeviceSize offset = 0) const;
+
+  MemoryIntent intent() const { return intent_; }
+  std::uint32_t memoryType() const { return memoryType_; }
 
  private:
   // Destruction order matters: the buffer goes before the memory bound to it.
@@ -43,6 +69,8 @@ class Buffer {
   vk::raii::Buffer buffer_ = nullptr;
   vk::DeviceSize size_ = 0;
   void* mapped_ = nullptr;
+  MemoryIntent intent_ = MemoryIntent::DeviceLocal;
+  std::uint32_t memoryType_ = 0;
 };
 
 }  // namespace engine::gpu

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -45,12 +46,21 @@ class Context {
   bool isDiscrete() const;
   /// Nanoseconds per timestamp tick.
   double timestampPeriod() const;
+  const vk::PhysicalDeviceProperties& properties() const;
+  /// Core features turned on (those of fillModeNonSolid, samplerAnisotropy, wideLines and
+  /// largePoints that the device has).
+  const vk::PhysicalDeviceFeatures& enabledFeatures() const;
 
   /// Number of validation messages (warning or error) seen so far; tests require 0.
   std::uint32_t validationMessages() const;
 
   /// Records with `record` into a one-time command buffer, submits it and waits.
   void submitAndWait(const std::function<void(const vk::raii::CommandBuffer&)>& record) const;
+  /// Submits one command buffer under queueMutex().
+  void submit(vk::CommandBuffer commandBuffer, vk::Fence fence) const;
+  /// Vulkan requires queue submissions to be externally synchronized: hold this around any
+  /// direct use of queue() when several threads may submit.
+  std::mutex& queueMutex() const;
 
   struct Impl;
 

@@ -1,0 +1,9 @@
+# The Vulkan layer (context, buffers, pipelines, timestamps) and the GPU local step.
+add_library(arap_gpu STATIC
+  context.cpp
+  buffer.cpp
+  timestamps.cpp)
+target_include_directories(arap_gpu PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(arap_gpu PUBLIC arap_core Vulkan::Vulkan PRIVATE arap_warnings)
+# vulkan_raii.hpp dominates the compile time of every file that includes it.
+target_precompile_headers(arap_gpu PRIVATE <vulkan/vulkan_raii.hpp>)
