@@ -29,15 +29,17 @@ void jacobiRotate(inout mat4 a, inout mat4 v, int p, int q) {
   if (theta == 0.0) t = 1.0;
   float c = inversesqrt(t * t + 1.0);
   float s = t * c;
-  // a ← Jᵀ a J: columns p, q, then rows p, q.
+  // a ← Jᵀ a J as two column updates: b = a J, then (bᵀ J)ᵀ = Jᵀ b, which is symmetric, so
+  // the final transpose can be left out. Whole columns only: no dynamic indexing of a mat4,
+  // which some drivers (llvmpipe) would spill to memory.
   vec4 colP = a[p], colQ = a[q];
   a[p] = c * colP - s * colQ;
   a[q] = s * colP + c * colQ;
-  for (int k = 0; k < 4; ++k) {
-    float rowP = a[k][p], rowQ = a[k][q];
-    a[k][p] = c * rowP - s * rowQ;
-    a[k][q] = s * rowP + c * rowQ;
-  }
+  a = transpose(a);
+  colP = a[p];
+  colQ = a[q];
+  a[p] = c * colP - s * colQ;
+  a[q] = s * colP + c * colQ;
   vec4 vP = v[p], vQ = v[q];
   v[p] = c * vP - s * vQ;
   v[q] = s * vP + c * vQ;

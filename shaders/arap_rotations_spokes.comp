@@ -20,8 +20,16 @@ void main() {
     s += edgeWeights[k] * outerProduct(pi - restAt(j), qi - currentAt(j));
   }
   mat3 r = closestRotation(s);
-  for (int row = 0; row < 3; ++row)
-    for (int col = 0; col < 3; ++col) rotations[9 * i + 3 * row + col] = r[col][row];
+  uint o = 9 * i;  // row-major
+  rotations[o] = r[0][0];
+  rotations[o + 1] = r[1][0];
+  rotations[o + 2] = r[2][0];
+  rotations[o + 3] = r[0][1];
+  rotations[o + 4] = r[1][1];
+  rotations[o + 5] = r[2][1];
+  rotations[o + 6] = r[0][2];
+  rotations[o + 7] = r[1][2];
+  rotations[o + 8] = r[2][2];
   if (pc.computeEnergy == 0) return;
   float e = 0.0;
   for (uint k = begin; k < end; ++k) {

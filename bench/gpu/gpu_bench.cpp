@@ -1,0 +1,221 @@
+// gpu_bench [MESH...] [--reps N] [--iterations N]: the local step (spokes, cotan_clamped) on the
+// GPU, on the CPU (arap::makeCpuLocalStep, all cores) and as a scalar single-thread loop, then
+// whole local/global iterations of the bend rule with each step. Prints JSON, milliseconds as
+// medians over the repetitions.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arap/deformer.hpp"
+#include "arap/local_step.hpp"
+#include "arap/mesh_io.hpp"
+#include "arap/scenario.hpp"
+#include "engine/gpu/context.hpp"
+#include "engine/gpu/gpu_local_step.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+template <class F>
+double timeMedian(int reps, F&& f) {
+  f();  // warm-up: first dispatches and page faults
+  std::vector<double> ms;
+  for (int r = 0; r < reps; ++r) {
+    auto t = Clock::now();
+    f();
+    ms.push_back(msSince(t));
+  }
+  return median(ms);
+}
+
+// The same work as the local step, one vertex after the other on one thread, with plain loops
+// over the CSR arrays: the baseline for the "faster than scalar" target.
+void scalarLocalStep(const arap::ArapModel& model, const arap::Positions& q, arap::Rotations& rot,
+                     arap::Positions& rhs) {
+  const auto& t = model.topology;
+  const arap::Positions& p = model.rest.positions;
+  const std::size_t n = t.vertexCount();
+  rot.resize(static_cast<Eigen::Index>(n), 9);
+  rhs.resize(static_cast<Eigen::Index>(n), 3);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    double s[9] = {};
+    for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
+      const std::uint32_t j = t.neighbors[k];
+      const double w = model.edgeWeights[k];
+      double e[3], f[3];
+      for (int c = 0; c < 3; ++c) {
+        e[c] = p(i, c) - p(j, c);
+        f[c] = q(i, c) - q(j, c);
+      }
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) s[3 * r + c] += w * e[r] * f[c];
+    }
+    Eigen::Matrix3d r =
+        arap::closestRotation(Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(s));
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) rot(i, 3 * a + b) = r(a, b);
+  }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    double b[3] = {};
+    for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
+      const std::uint32_t j = t.neighbors[k];
+      const double h = 0.5 * model.edgeWeights[k];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          b[r] += h * (rot(i, 3 * r + c) + rot(j, 3 * r + c)) * (p(i, c) - p(j, c));
+    }
+    for (int c = 0; c < 3; ++c) rhs(i, c) = b[c];
+  }
+}
+
+nlohmann::json iterations(const arap::ArapModel& model, arap::LocalStep& step,
+                          const std::shared_ptr<const arap::System>& system,
+                          const arap::Constraints& constraints, int count) {
+  arap::Deformer deformer(model, step);
+  deformer.setSystem(system, constraints);
+  deformer.iterate();  // warm-up
+  deformer.resetPose();
+  std::vector<double> local, global, total;
+  double energy = 0;
+  for (int k = 0; k < count; ++k) {
+    auto t = Clock::now();
+    auto stats = deformer.iterate();
+    total.push_back(msSince(t));
+    local.push_back(stats.localMs);
+    global.push_back(stats.globalMs);
+    energy = stats.energy;
+  }
+  return {{"local_ms", median(local)},
+          {"global_ms", median(global)},
+          {"iteration_ms", median(total)},
+          {"energy_after", energy}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> meshes;
+  int reps = 20;
+  int iterationCount = 10;
+  for (int a = 1; a < argc; ++a) {
+    std::string arg = argv[a];
+    if (arg == "--reps" && a + 1 < argc) {
+      reps = std::atoi(argv[++a]);
+    } else if (arg == "--iterations" && a + 1 < argc) {
+      iterationCount = std::atoi(argv[++a]);
+    } else {
+      meshes.push_back(arg);
+    }
+  }
+  if (meshes.empty()) {
+    const std::filesystem::path shared = ARAP_SHARED_DIR;
+    meshes = {(shared / "meshes/indorelax.obj").string(), (shared / "meshes/igea.obj").string()};
+  }
+
+  auto context = engine::gpu::Context::create({});
+  if (!context) {
+    std::fprintf(stderr, "error: %s\n", context.error().message.c_str());
+    return 2;
+  }
+  nlohmann::json out;
+  out["device"] = context.value()->deviceName();
+  out["cpu_threads"] = std::thread::hardware_concurrency();
+  out["energy"] = "spokes";
+  out["weights"] = "cotan_clamped";
+  out["repetitions"] = reps;
+  for (const auto& path : meshes) {
+    auto mesh = arap::readMesh(path);
+    if (!mesh) {
+      std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str());
+      return 2;
+    }
+    const arap::Scenario bend = arap::makeBendScenario(mesh.value());
+    const arap::ArapModel model = arap::buildModel(
+        std::move(mesh.value()), arap::WeightType::CotanClamped, arap::EnergyType::Spokes);
+    auto gpu = engine::GpuLocalStep::create(*context.value(), model);
+    if (!gpu) {
+      std::fprintf(stderr, "error: %s\n", gpu.error().message.c_str());
+      return 2;
+    }
+    auto cpu = arap::makeCpuLocalStep(model);
+
+    // A pose with turns everywhere: the positions after a few CPU iterations of the bend.
+    auto system =
+        arap::System::build(model, bend.constraints.constrainedMask(model.rest.vertexCount()));
+    if (!system) {
+      std::fprintf(stderr, "error: %s\n", system.error().message.c_str());
+      return 2;
+    }
+    arap::Deformer warm(model, *cpu);
+    warm.setSystem(system.value(), bend.constraints);
+    warm.run(3, 0);
+    const arap::Positions pose = warm.positions();
+
+    arap::Positions rhs;
+    arap::Rotations rot;
+    double energy = 0;
+    std::vector<engine::GpuLocalStepTimings> phases;
+    const double gpuMs = timeMedian(reps, [&] { gpu.value()->fit(pose, {&rhs}); });
+    const double gpuEnergyMs = timeMedian(reps, [&] {
+      gpu.value()->fit(pose, {&rhs, nullptr, &energy});
+      phases.push_back(gpu.value()->lastTimings());
+    });
+    const double cpuMs = timeMedian(reps, [&] { cpu->fit(pose, {&rhs}); });
+    const double cpuEnergyMs = timeMedian(reps, [&] { cpu->fit(pose, {&rhs, nullptr, &energy}); });
+    const double scalarMs =
+        timeMedian(std::max(3, reps / 4), [&] { scalarLocalStep(model, pose, rot, rhs); });
+
+    auto phase = [&](double engine::GpuLocalStepTimings::*field) {
+      std::vector<double> v;
+      for (const auto& p : phases) v.push_back(p.*field);
+      return median(v);
+    };
+    using T = engine::GpuLocalStepTimings;
+    nlohmann::json m;
+    m["mesh"] = std::filesystem::path(path).filename().string();
+    m["vertices"] = model.rest.vertexCount();
+    m["faces"] = model.rest.faceCount();
+    m["local_step_ms"] = {{"gpu", gpuMs},
+                          {"gpu_with_energy", gpuEnergyMs},
+                          {"cpu", cpuMs},
+                          {"cpu_with_energy", cpuEnergyMs},
+                          {"scalar_single_thread", scalarMs}};
+    m["gpu_phases_ms"] = {{"convert_in", phase(&T::convertInMs)},
+                          {"upload", phase(&T::uploadMs)},
+                          {"rotations_and_energy", phase(&T::rotationsMs)},
+                          {"rhs", phase(&T::rhsMs)},
+                          {"download", phase(&T::downloadMs)},
+                          {"convert_out", phase(&T::convertOutMs)},
+                          {"total", phase(&T::totalMs)}};
+    m["speedup_gpu_vs_scalar"] = scalarMs / gpuMs;
+    m["speedup_gpu_vs_cpu"] = cpuMs / gpuMs;
+    m["factorize_ms"] = system.value()->factorizeMs();
+    m["solver"] = system.value()->solverName();
+    m["iteration"] = {
+        {"gpu", iterations(model, *gpu.value(), system.value(), bend.constraints, iterationCount)},
+        {"cpu", iterations(model, *cpu, system.value(), bend.constraints, iterationCount)}};
+    out["meshes"].push_back(m);
+  }
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
