@@ -18,7 +18,8 @@ struct BackendChoice {
 };
 
 /// `--backend` values accepted by the tools.
-inline const char* kBackendHelp = "local step: cpu, gpu or auto (GPU when a Vulkan device is present)";
+inline const char* kBackendHelp =
+    "local step: cpu, gpu or auto (GPU when a Vulkan device is present)";
 
 /// Gpu fails (exit 2 in the tools) when no Vulkan device is usable; Auto falls back to the CPU.
 arap::Result<BackendChoice> makeLocalStep(Backend backend, const arap::ArapModel& model,

@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
   cli.require_subcommand(1);
   app::CommandRunner runner;
   app::registerDeform(cli, runner);
+#ifdef ARAP_WITH_CHECK
   app::registerCheck(cli, runner);
+#endif
   app::registerBench(cli, runner);
 #ifdef ARAP_WITH_RENDER
   app::registerRender(cli, runner);

@@ -32,7 +32,7 @@ struct DeformResult {
   double factorizeMs = 0;
   std::size_t freeVertices = 0;
   std::vector<arap::IterationStats> iterations;
-  double energy = 0;     // final, rotations refit
+  double energy = 0;         // final, rotations refit
   arap::Positions deformed;  // #V by 3
 };
 

@@ -35,8 +35,9 @@ class Deformer {
   IterationStats iterate();
   /// Runs up to `maxIterations`, stopping early when |E_k − E_{k−1}| ≤ tolerance · E_{k−1}
   /// (tolerance ≤ 0 never stops early). `progress` is called after each iteration.
-  std::vector<IterationStats> run(int maxIterations, double tolerance,
-                                  const std::function<void(int, const IterationStats&)>& progress = {});
+  std::vector<IterationStats> run(
+      int maxIterations, double tolerance,
+      const std::function<void(int, const IterationStats&)>& progress = {});
 
   /// Back to the rest pose with the targets pasted in.
   void resetPose();

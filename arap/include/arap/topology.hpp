@@ -13,7 +13,7 @@ struct Topology {
   std::vector<std::uint32_t> neighbors;  // offsets[#V]
   // For each one-ring entry (i, j): the entry index of (j, i). Lets symmetric per-edge data be
   // read from either end.
-  std::vector<std::uint32_t> reverse;    // offsets[#V]
+  std::vector<std::uint32_t> reverse;  // offsets[#V]
   // Faces around a vertex: faces incident to i are faceIds[faceOffsets[i] .. faceOffsets[i+1]).
   std::vector<std::uint32_t> faceOffsets;  // #V + 1
   std::vector<std::uint32_t> faceIds;      // 3 #F

@@ -1,0 +1,75 @@
+// Scenario and mesh generators: the bend rule of the shared scenarios, and the default mesh.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Geometry>
+
+#include "arap/scenario.hpp"
+
+namespace arap {
+
+Scenario makeBendScenario(const Mesh& mesh, double fraction, double degrees) {
+  const Positions& p = mesh.positions;
+  const Eigen::RowVector3d lo = p.colwise().minCoeff(), hi = p.colwise().maxCoeff();
+  const Eigen::RowVector3d extent = hi - lo;
+  int order[3] = {0, 1, 2};
+  std::sort(order, order + 3, [&](int x, int y) { return extent[x] > extent[y]; });
+  const int a = order[0], b = order[1];
+
+  Scenario s;
+  s.name = "bend";
+  HandleGroup handle;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (Eigen::Index v = 0; v < p.rows(); ++v) {
+    if (p(v, a) <= lo[a] + fraction * extent[a])
+      s.constraints.fixed.push_back(static_cast<std::uint32_t>(v));
+    else if (p(v, a) >= hi[a] - fraction * extent[a]) {
+      handle.vertices.push_back(static_cast<std::uint32_t>(v));
+      centroid += p.row(v).transpose();
+    }
+  }
+  if (!handle.vertices.empty()) centroid /= static_cast<double>(handle.vertices.size());
+  const Eigen::Vector3d ea = Eigen::Vector3d::Unit(a), eb = Eigen::Vector3d::Unit(b);
+  handle.transform.translate = 0.25 * extent[a] * eb;
+  handle.transform.axis = ea.cross(eb);
+  handle.transform.degrees = degrees;
+  handle.transform.pivot = centroid;
+  s.constraints.handles.push_back(std::move(handle));
+  s.iterations = 100;
+  return s;
+}
+
+Mesh makeTube(int segments, int sides) {
+  const double length = 2.0, radius = 0.25;
+  Mesh m;
+  const int ringCount = segments + 1;
+  m.positions.resize(ringCount * sides + 2, 3);
+  for (int r = 0; r < ringCount; ++r) {
+    const double x = -0.5 * length + length * r / segments;
+    for (int s = 0; s < sides; ++s) {
+      const double phi = 2.0 * std::numbers::pi * s / sides;
+      m.positions.row(r * sides + s) << x, radius * std::cos(phi), radius * std::sin(phi);
+    }
+  }
+  const int left = ringCount * sides, right = left + 1;
+  m.positions.row(left) << -0.5 * length, 0, 0;
+  m.positions.row(right) << 0.5 * length, 0, 0;
+
+  m.triangles.resize(2 * segments * sides + 2 * sides, 3);
+  Eigen::Index f = 0;
+  auto id = [&](int r, int s) { return static_cast<std::uint32_t>(r * sides + (s % sides)); };
+  for (int r = 0; r < segments; ++r)
+    for (int s = 0; s < sides; ++s) {
+      // Outward-facing: the ring's angle increases counter-clockwise seen from +x.
+      m.triangles.row(f++) << id(r, s), id(r, s + 1), id(r + 1, s + 1);
+      m.triangles.row(f++) << id(r, s), id(r + 1, s + 1), id(r + 1, s);
+    }
+  for (int s = 0; s < sides; ++s) {
+    m.triangles.row(f++) << static_cast<std::uint32_t>(left), id(0, s + 1), id(0, s);
+    m.triangles.row(f++) << static_cast<std::uint32_t>(right), id(segments, s), id(segments, s + 1);
+  }
+  return m;
+}
+
+}  // namespace arap

@@ -1,0 +1,94 @@
+#include "arap/model.hpp"
+
+#include <algorithm>
+
+#include <Eigen/Geometry>
+
+namespace arap {
+
+std::optional<WeightType> parseWeightType(std::string_view name) {
+  if (name == "cotan") return WeightType::Cotan;
+  if (name == "cotan_clamped") return WeightType::CotanClamped;
+  if (name == "uniform") return WeightType::Uniform;
+  return std::nullopt;
+}
+
+std::optional<EnergyType> parseEnergyType(std::string_view name) {
+  if (name == "spokes") return EnergyType::Spokes;
+  if (name == "spokes_and_rims") return EnergyType::SpokesAndRims;
+  return std::nullopt;
+}
+
+std::string_view toString(WeightType type) {
+  switch (type) {
+    case WeightType::Cotan:
+      return "cotan";
+    case WeightType::CotanClamped:
+      return "cotan_clamped";
+    case WeightType::Uniform:
+      return "uniform";
+  }
+  return "?";
+}
+
+std::string_view toString(EnergyType type) {
+  return type == EnergyType::Spokes ? "spokes" : "spokes_and_rims";
+}
+
+void halfCotangents(const Positions& p, const Triangles& t, std::vector<double>& out) {
+  out.resize(static_cast<std::size_t>(t.rows()) * 3);
+  for (Eigen::Index f = 0; f < t.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = p.row(t(f, k));
+      const Eigen::Vector3d u = Eigen::Vector3d(p.row(t(f, (k + 1) % 3))) - a;
+      const Eigen::Vector3d v = Eigen::Vector3d(p.row(t(f, (k + 2) % 3))) - a;
+      const double sine = u.cross(v).norm();
+      // A zero-area face has no meaningful angle: it contributes nothing rather than ±inf.
+      out[3 * f + k] = sine > 0 ? 0.5 * u.dot(v) / sine : 0.0;
+    }
+}
+
+ArapModel buildModel(Mesh rest, WeightType weights, EnergyType energy) {
+  ArapModel model;
+  model.topology = buildTopology(rest.vertexCount(), rest.triangles);
+  model.weightType = weights;
+  model.energyType = energy;
+  model.rest = std::move(rest);
+  const Topology& topo = model.topology;
+  const Triangles& tri = model.rest.triangles;
+
+  std::vector<double> half;
+  if (weights != WeightType::Uniform) halfCotangents(model.rest.positions, tri, half);
+
+  model.edgeWeights.assign(topo.neighbors.size(), 0.0);
+  if (energy == EnergyType::Spokes && weights == WeightType::Uniform) {
+    std::fill(model.edgeWeights.begin(), model.edgeWeights.end(), 1.0);
+    return model;
+  }
+
+  // c^f for the edge opposite each corner; for spokes this is summed into w_ij and clamped
+  // after the sum, for spokes_and_rims each face term is clamped on its own (Chao et al. 2010).
+  std::vector<double> corner(static_cast<std::size_t>(tri.rows()) * 3);
+  for (std::size_t c = 0; c < corner.size(); ++c) {
+    if (weights == WeightType::Uniform)
+      corner[c] = 0.5;
+    else if (weights == WeightType::CotanClamped && energy == EnergyType::SpokesAndRims)
+      corner[c] = std::max(0.0, half[c]);
+    else
+      corner[c] = half[c];
+  }
+  for (Eigen::Index f = 0; f < tri.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = tri(f, (k + 1) % 3), b = tri(f, (k + 2) % 3);
+      const std::uint32_t e = topo.find(a, b);
+      if (e == UINT32_MAX) continue;  // a degenerate face repeating a vertex
+      model.edgeWeights[e] += corner[3 * f + k];
+      model.edgeWeights[topo.reverse[e]] += corner[3 * f + k];
+    }
+  if (energy == EnergyType::Spokes && weights == WeightType::CotanClamped)
+    for (double& w : model.edgeWeights) w = std::max(0.0, w);
+  if (energy == EnergyType::SpokesAndRims) model.cornerWeights = std::move(corner);
+  return model;
+}
+
+}  // namespace arap

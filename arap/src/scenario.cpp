@@ -1,0 +1,186 @@
+#include "arap/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace arap {
+
+namespace {
+
+using nlohmann::json;
+
+// Parsing errors carry a path into the document ("handles[0].rotate.axis[2]").
+struct Bad {
+  std::string message;
+};
+
+double number(const json& j, const std::string& where) {
+  if (!j.is_number()) throw Bad{where + " must be a number"};
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) throw Bad{where + " is not finite"};
+  return v;
+}
+
+Eigen::Vector3d vec3(const json& j, const std::string& where) {
+  if (!j.is_array() || j.size() != 3) throw Bad{where + " must be an array of 3 numbers"};
+  return {number(j[0], where + "[0]"), number(j[1], where + "[1]"), number(j[2], where + "[2]")};
+}
+
+std::vector<std::uint32_t> indices(const json& j, const std::string& where) {
+  if (!j.is_array()) throw Bad{where + " must be an array of vertex indices"};
+  std::vector<std::uint32_t> out;
+  out.reserve(j.size());
+  for (std::size_t k = 0; k < j.size(); ++k) {
+    const json& v = j[k];
+    const std::string at = where + "[" + std::to_string(k) + "]";
+    if (v.is_number_float()) {
+      const double d = v.get<double>();
+      if (!std::isfinite(d)) throw Bad{at + " is not finite"};
+      if (d != std::floor(d)) throw Bad{at + " = " + v.dump() + " is not an integer"};
+    } else if (!v.is_number_integer()) {
+      throw Bad{at + " must be a vertex index"};
+    }
+    const double d = v.get<double>();
+    if (d < 0) throw Bad{at + " = " + v.dump() + " is negative"};
+    if (d > std::numeric_limits<std::uint32_t>::max() - 1.0) throw Bad{at + " is out of range"};
+    out.push_back(static_cast<std::uint32_t>(d));
+  }
+  return out;
+}
+
+const json* member(const json& j, const char* key) {
+  auto it = j.find(key);
+  return it == j.end() ? nullptr : &*it;
+}
+
+Scenario parse(const json& doc) {
+  if (!doc.is_object()) throw Bad{"the scenario must be a JSON object"};
+  Scenario s;
+  if (auto* name = member(doc, "name")) {
+    if (!name->is_string()) throw Bad{"name must be a string"};
+    s.name = name->get<std::string>();
+  }
+  const json* mesh = member(doc, "mesh");
+  if (!mesh || !mesh->is_string() || mesh->get<std::string>().empty())
+    throw Bad{"mesh must be a non-empty string (path of the mesh file)"};
+  s.mesh = mesh->get<std::string>();
+  if (auto* e = member(doc, "energy")) {
+    auto type = e->is_string() ? parseEnergyType(e->get<std::string>()) : std::nullopt;
+    if (!type) throw Bad{"unknown energy " + e->dump() + " (spokes or spokes_and_rims)"};
+    s.energy = *type;
+  }
+  if (auto* w = member(doc, "weights")) {
+    auto type = w->is_string() ? parseWeightType(w->get<std::string>()) : std::nullopt;
+    if (!type) throw Bad{"unknown weights " + w->dump() + " (cotan, cotan_clamped or uniform)"};
+    s.weights = *type;
+  }
+  if (auto* f = member(doc, "fixed")) s.constraints.fixed = indices(*f, "fixed");
+  if (auto* hs = member(doc, "handles")) {
+    if (!hs->is_array()) throw Bad{"handles must be an array"};
+    for (std::size_t g = 0; g < hs->size(); ++g) {
+      const json& h = (*hs)[g];
+      const std::string at = "handles[" + std::to_string(g) + "]";
+      if (!h.is_object()) throw Bad{at + " must be an object"};
+      HandleGroup group;
+      const json* vs = member(h, "vertices");
+      if (!vs) throw Bad{at + ".vertices is missing"};
+      group.vertices = indices(*vs, at + ".vertices");
+      if (auto* t = member(h, "translate")) group.transform.translate = vec3(*t, at + ".translate");
+      if (auto* r = member(h, "rotate")) {
+        if (!r->is_object()) throw Bad{at + ".rotate must be an object"};
+        const json* axis = member(*r, "axis");
+        const json* degrees = member(*r, "degrees");
+        if (!axis || !degrees) throw Bad{at + ".rotate needs axis and degrees"};
+        group.transform.axis = vec3(*axis, at + ".rotate.axis");
+        if (group.transform.axis.norm() == 0) throw Bad{at + ".rotate.axis is zero"};
+        group.transform.degrees = number(*degrees, at + ".rotate.degrees");
+        if (auto* pivot = member(*r, "pivot"))
+          group.transform.pivot = vec3(*pivot, at + ".rotate.pivot");
+      }
+      s.constraints.handles.push_back(std::move(group));
+    }
+  }
+  if (auto* it = member(doc, "iterations")) {
+    if (!it->is_number_integer() || it->get<long long>() < 0)
+      throw Bad{"iterations must be a non-negative integer"};
+    s.iterations = static_cast<int>(std::min<long long>(it->get<long long>(), 1'000'000'000));
+  }
+  return s;
+}
+
+}  // namespace
+
+Result<Scenario> parseScenario(std::string_view text, const std::string& source) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e999
+    std::string what = e.what();
+    // Drop nlohmann's "[json.exception.parse_error.101] " prefix; keep its line and column.
+    if (auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+    return makeError(source + ": invalid JSON: " + what);
+  }
+  try {
+    return parse(doc);
+  } catch (const Bad& bad) {
+    return makeError(source + ": " + bad.message);
+  } catch (const json::exception& e) {
+    return makeError(source + ": " + e.what());
+  }
+}
+
+Result<Scenario> loadScenario(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return makeError(path.string() + ": cannot open the scenario file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseScenario(ss.str(), path.string());
+}
+
+std::string toJson(const Scenario& s) {
+  auto v3 = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+  json doc = {{"name", s.name},
+              {"mesh", s.mesh},
+              {"energy", std::string(toString(s.energy))},
+              {"weights", std::string(toString(s.weights))},
+              {"fixed", s.constraints.fixed},
+              {"handles", json::array()},
+              {"iterations", s.iterations}};
+  for (const auto& h : s.constraints.handles)
+    doc["handles"].push_back({{"vertices", h.vertices},
+                              {"translate", v3(h.transform.translate)},
+                              {"rotate",
+                               {{"axis", v3(h.transform.axis)},
+                                {"degrees", h.transform.degrees},
+                                {"pivot", v3(h.transform.pivot)}}}});
+  return doc.dump() + "\n";
+}
+
+Result<std::filesystem::path> resolveMeshPath(const Scenario& scenario,
+                                              const std::filesystem::path& scenarioPath,
+                                              const std::filesystem::path& meshRoot) {
+  const std::filesystem::path mesh(scenario.mesh);
+  if (mesh.is_absolute()) {
+    if (std::filesystem::exists(mesh)) return mesh;
+    return makeError(scenarioPath.string() + ": mesh " + mesh.string() + " does not exist");
+  }
+  std::vector<std::filesystem::path> bases;
+  if (!meshRoot.empty()) bases.push_back(meshRoot);
+  const auto folder = scenarioPath.parent_path();
+  bases.push_back(folder.empty() ? std::filesystem::path(".") : folder);
+  bases.push_back(bases.back() / "..");
+  std::string tried;
+  for (const auto& base : bases) {
+    const auto candidate = base / mesh;
+    if (std::filesystem::is_regular_file(candidate)) return candidate.lexically_normal();
+    tried += (tried.empty() ? "" : ", ") + candidate.lexically_normal().string();
+  }
+  return makeError(scenarioPath.string() + ": mesh " + scenario.mesh + " not found (tried " +
+                   tried + ")");
+}
+
+}  // namespace arap

@@ -1,0 +1,178 @@
+// The global step (Sorkine & Alexa 2007, eq. 9): L_ff p_f = b_f − L_fc x_c.
+#include "arap/system.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <string>
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#ifdef ARAP_HAVE_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
+
+namespace arap {
+
+namespace {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;
+
+double msSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+template <class Solver>
+class FactoredSystem final : public System {
+ public:
+  FactoredSystem(std::vector<std::uint32_t> freeVertices, std::vector<std::uint8_t> constrained,
+                 std::vector<std::int64_t> freeIndex, SparseMatrix lfc, std::string name)
+      : freeIndex_(std::move(freeIndex)), lfc_(std::move(lfc)) {
+    freeVertices_ = std::move(freeVertices);
+    constrained_ = std::move(constrained);
+    solverName_ = std::move(name);
+  }
+
+  Result<void> factor(const SparseMatrix& lff) {
+    const auto start = std::chrono::steady_clock::now();
+    solver_.analyzePattern(lff);
+    if (solver_.info() == Eigen::Success) solver_.factorize(lff);
+    if (solver_.info() != Eigen::Success)
+      return makeError("the system matrix L_ff is not positive definite (" + solverName_ +
+                       " failed); negative cotangent weights can cause this: try cotan_clamped");
+    factorizeMs_ = msSince(start);
+    matrixNonZeros_ = static_cast<std::size_t>(lff.nonZeros());
+    return {};
+  }
+
+  Solver& solver() { return solver_; }
+  void setFactorNonZeros(std::size_t nnz) { factorNonZeros_ = nnz; }
+
+  void solve(const Positions& rhs, Positions& positions) const override {
+    const auto nf = static_cast<Eigen::Index>(freeVertices_.size());
+    // b_f − L_fc x_c: L_fc has columns only at constrained vertices, so the free rows of
+    // `positions` (whatever they hold) do not contribute.
+    Eigen::MatrixXd b = lfc_ * positions;
+    for (Eigen::Index k = 0; k < nf; ++k) b.row(k) = rhs.row(freeVertices_[k]) - b.row(k);
+    const Eigen::MatrixXd x = solver_.solve(b);
+    for (Eigen::Index k = 0; k < nf; ++k) positions.row(freeVertices_[k]) = x.row(k);
+  }
+
+ private:
+  std::vector<std::int64_t> freeIndex_;
+  SparseMatrix lfc_;  // #free by #V
+  Solver solver_;
+};
+
+std::string describeComponent(const Topology& t, std::uint32_t component) {
+  std::size_t count = 0;
+  std::uint32_t example = 0;
+  for (std::uint32_t v = 0; v < t.component.size(); ++v)
+    if (t.component[v] == component) {
+      if (count == 0) example = v;
+      ++count;
+    }
+  return "connected component " + std::to_string(component) + " (" + std::to_string(count) +
+         " vertices, including vertex " + std::to_string(example) + ")";
+}
+
+#ifndef ARAP_HAVE_CHOLMOD
+void logFallbackOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    std::fprintf(stderr, "solver: CHOLMOD is not in this build; using Eigen's SimplicialLDLT\n");
+  });
+}
+#endif
+
+}  // namespace
+
+Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
+                                                    std::span<const std::uint8_t> constrained,
+                                                    SolverKind kind) {
+  const Topology& t = model.topology;
+  const std::size_t n = t.vertexCount();
+  if (constrained.size() != n)
+    return makeError("constrained mask has " + std::to_string(constrained.size()) +
+                     " entries for a mesh of " + std::to_string(n) + " vertices");
+
+  // A vertex with no edge (unreferenced by any face) has nothing to solve for: it stays put.
+  std::vector<std::uint8_t> mask(constrained.begin(), constrained.end());
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (t.degree(v) == 0) mask[v] = 1;
+
+  std::vector<std::uint32_t> freeVertices;
+  std::vector<std::int64_t> freeIndex(n, -1);
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (!mask[v]) {
+      freeIndex[v] = static_cast<std::int64_t>(freeVertices.size());
+      freeVertices.push_back(v);
+    }
+  if (freeVertices.empty()) return makeError("no free vertex: every vertex is constrained");
+
+  std::vector<std::uint8_t> anchored(t.componentCount, 0), hasFree(t.componentCount, 0);
+  for (std::uint32_t v = 0; v < n; ++v) (mask[v] ? anchored : hasFree)[t.component[v]] = 1;
+  for (std::uint32_t c = 0; c < t.componentCount; ++c)
+    if (hasFree[c] && !anchored[c])
+      return makeError(describeComponent(t, c) +
+                       " has no fixed or handle vertex, so its position is undetermined");
+
+  const auto nf = static_cast<Eigen::Index>(freeVertices.size());
+  std::vector<Eigen::Triplet<double>> ff, fc;
+  ff.reserve(t.neighbors.size() / 2 + freeVertices.size());
+  for (Eigen::Index k = 0; k < nf; ++k) {
+    const std::uint32_t i = freeVertices[k];
+    double diagonal = 0;
+    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e) {
+      const std::uint32_t j = t.neighbors[e];
+      const double w = model.edgeWeights[e];
+      diagonal += w;
+      if (mask[j])
+        fc.emplace_back(k, j, -w);
+      else if (freeIndex[j] < k)
+        ff.emplace_back(k, freeIndex[j], -w);  // lower triangle
+    }
+    ff.emplace_back(k, k, diagonal);
+  }
+  SparseMatrix lff(nf, nf), lfc(nf, static_cast<Eigen::Index>(n));
+  lff.setFromTriplets(ff.begin(), ff.end());
+  lfc.setFromTriplets(fc.begin(), fc.end());
+
+  auto finish = [&](auto system) -> Result<std::shared_ptr<const System>> {
+    if (auto r = system->factor(lff); !r) return r.error();
+    return std::shared_ptr<const System>(std::move(system));
+  };
+#ifdef ARAP_HAVE_CHOLMOD
+  if (kind != SolverKind::Eigen) {
+    using Cholmod = Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>;
+    auto system = std::make_shared<FactoredSystem<Cholmod>>(std::move(freeVertices),
+                                                            std::move(mask), std::move(freeIndex),
+                                                            std::move(lfc), "cholmod-supernodal");
+    auto result = finish(system);
+    if (result.ok())
+      system->setFactorNonZeros(static_cast<std::size_t>(system->solver().cholmod().lnz));
+    return result;
+  }
+#else
+  if (kind == SolverKind::Cholmod) return makeError("this build has no CHOLMOD");
+  if (kind == SolverKind::Auto) logFallbackOnce();
+#endif
+  using Ldlt = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower>;
+  auto system = std::make_shared<FactoredSystem<Ldlt>>(std::move(freeVertices), std::move(mask),
+                                                       std::move(freeIndex), std::move(lfc),
+                                                       "eigen-simplicial-ldlt");
+  auto result = finish(system);
+  if (result.ok()) {
+    system->setFactorNonZeros(
+        static_cast<std::size_t>(system->solver().matrixL().nestedExpression().nonZeros()));
+    // LDLᵀ succeeds on indefinite matrices: require a positive D, as Cholesky would.
+    if ((system->solver().vectorD().array() <= 0).any())
+      return makeError(
+          "the system matrix L_ff is not positive definite; negative cotangent "
+          "weights can cause this: try cotan_clamped");
+  }
+  return result;
+}
+
+}  // namespace arap

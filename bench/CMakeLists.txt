@@ -1,0 +1,7 @@
+# Benchmarks that print figures. The CPU figures come from `arap bench`; the GPU and render
+# benchmarks live in their own folders when the Vulkan parts are built.
+foreach(part gpu render)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt AND TARGET arap_${part})
+    add_subdirectory(${part})
+  endif()
+endforeach()

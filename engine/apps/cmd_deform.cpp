@@ -1,0 +1,104 @@
+// `arap deform SCENARIO.json`: deform in batch, write the mesh and a JSON report.
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "arap/mesh_io.hpp"
+#include "commands.hpp"
+#include "deform_job.hpp"
+
+namespace app {
+
+namespace {
+
+struct DeformArgs {
+  std::string scenario;
+  int iterations = -1;
+  double tolerance = 0;
+  std::string backend = "auto";
+  std::string device;
+  std::string meshRoot;
+  std::string output;
+  std::string report;
+};
+
+bool writableMeshExtension(const std::filesystem::path& p) {
+  auto ext = p.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".obj" || ext == ".ply";
+}
+
+std::string reportJson(const DeformResult& r) {
+  nlohmann::json doc = {{"scenario", r.scenario.name},
+                        {"mesh", r.meshPath.string()},
+                        {"vertices", r.model->rest.vertexCount()},
+                        {"faces", r.model->rest.faceCount()},
+                        {"free_vertices", r.freeVertices},
+                        {"energy_type", std::string(arap::toString(r.model->energyType))},
+                        {"weights", std::string(arap::toString(r.model->weightType))},
+                        {"backend", r.backend},
+                        {"solver", r.solver},
+                        {"factorize_ms", r.factorizeMs},
+                        {"iterations", nlohmann::json::array()},
+                        {"energy", r.energy}};
+  for (const auto& it : r.iterations)
+    doc["iterations"].push_back(
+        {{"energy", it.energy}, {"local_ms", it.localMs}, {"global_ms", it.globalMs}});
+  return doc.dump(2) + "\n";
+}
+
+int runDeform(const DeformArgs& args) {
+  if (!args.output.empty() && !writableMeshExtension(args.output))
+    return badInput("-o " + args.output + ": the output must end in .obj or .ply");
+  auto backend = parseBackend(args.backend);
+  if (!backend) return badInput(backend.error().message);
+  if (args.tolerance < 0 || !std::isfinite(args.tolerance))
+    return badInput("--tolerance must be a finite number ≥ 0");
+
+  DeformOptions options;
+  options.scenarioPath = args.scenario;
+  options.meshRoot = args.meshRoot;
+  options.iterations = args.iterations;
+  options.tolerance = args.tolerance;
+  options.backend = *backend;
+  options.deviceName = args.device;
+  auto result = deformScenario(options);
+  if (!result) return badInput(result.error().message);
+
+  if (!args.output.empty()) {
+    arap::Mesh out{result->deformed, result->model->rest.triangles};
+    if (auto w = arap::writeMesh(args.output, out); !w) return badInput(w.error().message);
+  }
+  if (!args.report.empty())
+    if (auto w = arap::writeFileAtomically(args.report, reportJson(*result)); !w)
+      return badInput(w.error().message);
+  std::fprintf(stderr, "%s: %zu vertices (%zu free), %zu iterations, energy %.9g, %s, %s\n",
+               result->scenario.name.c_str(), result->model->rest.vertexCount(),
+               result->freeVertices, result->iterations.size(), result->energy,
+               result->backend.c_str(), result->solver.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void registerDeform(CLI::App& app, CommandRunner& runner) {
+  auto args = std::make_shared<DeformArgs>();
+  CLI::App* cmd = app.add_subcommand("deform", "Deform a mesh as a scenario file says");
+  cmd->add_option("scenario", args->scenario, "scenario file (JSON)")->required();
+  cmd->add_option("--iterations", args->iterations,
+                  "local/global iterations (default: the scenario's)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--tolerance", args->tolerance,
+                  "stop when the relative energy change falls under this");
+  cmd->add_option("--backend", args->backend, kBackendHelp);
+  cmd->add_option("--device", args->device, "Vulkan device name (substring)");
+  cmd->add_option("--mesh-root", args->meshRoot, "folder the scenario's mesh path is relative to");
+  cmd->add_option("-o,--output", args->output, "deformed mesh (.obj or .ply)");
+  cmd->add_option("--report", args->report, "JSON report: timings and energy per iteration");
+  cmd->callback([args, &runner] { runner.run = [args] { return runDeform(*args); }; });
+}
+
+}  // namespace app

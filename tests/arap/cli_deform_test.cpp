@@ -1,0 +1,136 @@
+// The `arap deform` tool as a pipeline uses it: outputs, report, exit statuses and messages.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "arap/mesh_io.hpp"
+#include "arap/scenario.hpp"
+#include "arap/test_support.hpp"
+
+namespace {
+
+// A scenario and its mesh (the built-in tube) in a temporary folder.
+struct TubeCase {
+  test::TempDir dir;
+  std::filesystem::path scenario;
+  arap::Scenario s;
+
+  explicit TubeCase(const std::string& extraJson = "") {
+    auto tube = arap::makeTube(16, 8);
+    EXPECT_TRUE(arap::writeMesh(dir / "tube.obj", tube).ok());
+    s = arap::makeBendScenario(tube);
+    s.mesh = "tube.obj";
+    s.iterations = 5;
+    scenario = dir / "tube.json";
+    std::string json = arap::toJson(s);
+    if (!extraJson.empty()) json = extraJson;
+    test::writeText(scenario, json);
+  }
+  std::string q(const std::filesystem::path& p) const { return "'" + p.string() + "'"; }
+};
+
+TEST(CliDeform, WritesMeshAndReport) {
+  TubeCase c;
+  auto r = test::runCli("deform " + c.q(c.scenario) + " --backend cpu -o " +
+                        c.q(c.dir / "out.obj") + " --report " + c.q(c.dir / "report.json"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto out = arap::readMesh(c.dir / "out.obj");
+  ASSERT_TRUE(out.ok());
+  EXPECT_EQ(out->vertexCount(), arap::makeTube(16, 8).vertexCount());
+  auto report = nlohmann::json::parse(test::readText(c.dir / "report.json"));
+  for (const char* key : {"vertices", "faces", "free_vertices", "backend", "solver", "factorize_ms",
+                          "iterations", "energy"})
+    EXPECT_TRUE(report.contains(key)) << key;
+  EXPECT_EQ(report["backend"], "cpu");
+  ASSERT_EQ(report["iterations"].size(), 5u);
+  for (const auto& it : report["iterations"]) {
+    EXPECT_TRUE(it.contains("energy"));
+    EXPECT_TRUE(it.contains("local_ms"));
+    EXPECT_TRUE(it.contains("global_ms"));
+  }
+  // Handles are on their targets in the written file, to full precision.
+  const auto& h = c.s.constraints.handles[0];
+  const auto tube = arap::makeTube(16, 8);
+  for (auto v : h.vertices)
+    EXPECT_EQ(out->positions.row(v).transpose(),
+              h.transform.apply(tube.positions.row(v).transpose()));
+}
+
+TEST(CliDeform, IterationsAndToleranceOptions) {
+  TubeCase c;
+  auto r = test::runCli("deform " + c.q(c.scenario) +
+                        " --backend cpu --iterations 400 --tolerance 1e-4 --report " +
+                        c.q(c.dir / "report.json"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto report = nlohmann::json::parse(test::readText(c.dir / "report.json"));
+  EXPECT_LT(report["iterations"].size(), 400u);
+}
+
+struct BadRun {
+  std::string name;
+  std::string scenarioJson;  // empty: the good tube scenario
+  std::string extraArgs;
+  std::string message;
+};
+
+class CliDeformBad : public ::testing::TestWithParam<BadRun> {};
+
+TEST_P(CliDeformBad, ExitsTwoWithMessageAndWritesNothing) {
+  TubeCase c(GetParam().scenarioJson);
+  auto r = test::runCli("deform " + c.q(c.scenario) + " " + GetParam().extraArgs + " -o " +
+                        c.q(c.dir / "out.obj") + " --report " + c.q(c.dir / "report.json"));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(GetParam().message), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(c.dir / "out.obj"));
+  EXPECT_FALSE(std::filesystem::exists(c.dir / "report.json"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, CliDeformBad,
+    ::testing::Values(
+        BadRun{"index_out_of_range", R"({"mesh":"tube.obj","fixed":[0,99999],"handles":[]})", "",
+               "out of range"},
+        BadRun{"negative_index", R"({"mesh":"tube.obj","fixed":[-4]})", "", "is negative"},
+        BadRun{
+            "non_finite",
+            R"({"mesh":"tube.obj","fixed":[0],"handles":[{"vertices":[5],"translate":[1,"x",0]}]})",
+            "", "must be a number"},
+        BadRun{
+            "zero_axis",
+            R"({"mesh":"tube.obj","fixed":[0],"handles":[{"vertices":[5],"rotate":{"axis":[0,0,0],"degrees":1}}]})",
+            "", "axis is zero"},
+        BadRun{"unknown_weights", R"({"mesh":"tube.obj","weights":"mean"})", "", "unknown weights"},
+        BadRun{"unknown_energy", R"({"mesh":"tube.obj","energy":"elastic"})", "", "unknown energy"},
+        BadRun{"no_constraint", R"({"mesh":"tube.obj","fixed":[]})", "",
+               "has no fixed or handle vertex"},
+        BadRun{"missing_mesh", R"({"mesh":"nothing.obj","fixed":[0]})", "", "not found"},
+        BadRun{"broken_json", R"({"mesh":)", "", "invalid JSON"},
+        BadRun{"bad_backend", "", "--backend quantum", "unknown backend"},
+        BadRun{"bad_option", "", "--frobnicate", "frobnicate"},
+        BadRun{"bad_iterations", "", "--iterations -2", "iterations"}),
+    [](const auto& info) { return info.param.name; });
+
+TEST(CliDeform, MissingScenarioFile) {
+  auto r = test::runCli("deform /nonexistent/s.json");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("error: /nonexistent/s.json: cannot open"), std::string::npos) << r.err;
+}
+
+TEST(CliDeform, BadOutputExtension) {
+  TubeCase c;
+  auto r = test::runCli("deform " + c.q(c.scenario) + " -o " + c.q(c.dir / "out.stl"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(".obj or .ply"), std::string::npos) << r.err;
+}
+
+TEST(CliDeform, BrokenMeshNamesFileAndLine) {
+  TubeCase c;
+  test::writeText(c.dir / "tube.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+  auto r = test::runCli("deform " + c.q(c.scenario));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("tube.obj:4:"), std::string::npos) << r.err;
+}
+
+}  // namespace

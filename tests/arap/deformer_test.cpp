@@ -1,0 +1,238 @@
+// Properties of the deformation: rigid motions are reproduced, the energy never rises, the
+// constraints are met exactly, and converged results match established libraries.
+#include "arap/deformer.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "arap/local_step.hpp"
+#include "arap/mesh_io.hpp"
+#include "arap/scenario.hpp"
+#include "arap/test_support.hpp"
+
+namespace {
+
+using arap::EnergyType;
+using arap::WeightType;
+
+struct Loaded {
+  arap::Scenario scenario;
+  arap::Mesh mesh;
+};
+
+Loaded loadShared(const std::string& name) {
+  auto path = test::sharedDir() / "scenarios" / (name + ".json");
+  auto scenario = arap::loadScenario(path);
+  EXPECT_TRUE(scenario.ok()) << (scenario.ok() ? "" : scenario.error().message);
+  auto meshPath = arap::resolveMeshPath(*scenario, path, {});
+  EXPECT_TRUE(meshPath.ok());
+  auto mesh = arap::readMesh(*meshPath);
+  EXPECT_TRUE(mesh.ok()) << (mesh.ok() ? "" : mesh.error().message);
+  return {std::move(*scenario), std::move(*mesh)};
+}
+
+std::vector<std::string> sharedScenarios() {
+  std::vector<std::string> names;
+  if (!test::haveShared()) return names;
+  for (const auto& entry : std::filesystem::directory_iterator(test::sharedDir() / "scenarios"))
+    if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+double rmsOverDiagonal(const arap::Positions& a, const arap::Positions& b) {
+  const double rms = std::sqrt((a - b).rowwise().squaredNorm().mean());
+  return rms / arap::boundingBoxDiagonal(b);
+}
+
+// Every vertex constrained to one rigid motion except a free middle: the free part must follow
+// the same motion exactly, with zero energy.
+class RigidMotion : public ::testing::TestWithParam<std::tuple<WeightType, EnergyType>> {};
+
+TEST_P(RigidMotion, IsReproducedWithZeroEnergy) {
+  const auto [weights, energy] = GetParam();
+  arap::Mesh tube = arap::makeTube(24, 12);
+  auto bend = arap::makeBendScenario(tube);
+  arap::RigidTransform motion;
+  motion.translate = {0.3, -0.2, 0.5};
+  motion.axis = {1, 2, 3};
+  motion.degrees = 70;
+  motion.pivot = {0.1, 0.2, -0.1};
+  arap::Constraints c;
+  arap::HandleGroup all{bend.constraints.fixed, motion};
+  for (auto v : bend.constraints.handles[0].vertices) all.vertices.push_back(v);
+  c.handles.push_back(all);
+
+  const auto model = arap::buildModel(tube, weights, energy);
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Deformer d(model, *local);
+  ASSERT_TRUE(d.setConstraints(c).ok());
+  // From the rest pose, ARAP converges to the rigid motion (its unique zero of the energy).
+  const auto stats = d.run(1000, 0);
+  double scale = 0;
+  for (double w : model.edgeWeights) scale += std::abs(w);
+  for (Eigen::Index v = 0; v < tube.positions.rows(); ++v) {
+    const Eigen::Vector3d expected = motion.apply(tube.positions.row(v).transpose());
+    EXPECT_LT((d.positions().row(v).transpose() - expected).norm(), 1e-9) << "vertex " << v;
+  }
+  EXPECT_LT(stats.back().energy, 1e-20 * scale);
+  EXPECT_LT(arap::arapEnergy(model, d.positions()), 1e-20 * scale);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllWeights, RigidMotion,
+    ::testing::Combine(::testing::Values(WeightType::Cotan, WeightType::CotanClamped,
+                                         WeightType::Uniform),
+                       ::testing::Values(EnergyType::Spokes, EnergyType::SpokesAndRims)));
+
+// With negative weights (armadillo has 101 negative cotan edges) a rigid pose need not be a
+// minimum: the energy can drop below zero. Clamped and uniform weights keep it a fixed point.
+TEST(Deformer, RigidPoseIsAFixedPointOnASharedMesh) {
+  ARAP_REQUIRE_SHARED();
+  auto [scenario, mesh] = loadShared("armadillo_1k_bend");
+  arap::Constraints c;
+  arap::HandleGroup all{scenario.constraints.fixed, scenario.constraints.handles[0].transform};
+  for (auto v : scenario.constraints.handles[0].vertices) all.vertices.push_back(v);
+  c.handles.push_back(all);
+  for (auto weights : {WeightType::CotanClamped, WeightType::Uniform})
+    for (auto energy : {EnergyType::Spokes, EnergyType::SpokesAndRims}) {
+      const auto model = arap::buildModel(mesh, weights, energy);
+      auto local = arap::makeCpuLocalStep(model);
+      arap::Deformer d(model, *local);
+      ASSERT_TRUE(d.setConstraints(c).ok());
+      arap::Positions expected(mesh.positions.rows(), 3);
+      for (Eigen::Index v = 0; v < expected.rows(); ++v)
+        expected.row(v) = all.transform.apply(mesh.positions.row(v).transpose()).transpose();
+      // The rigid pose is a fixed point of the iteration, even with negative cotangent weights.
+      d.setPositions(expected);
+      const auto stats = d.run(3, 0);
+      EXPECT_LT(rmsOverDiagonal(d.positions(), expected), 1e-12);
+      EXPECT_LT(stats.back().energy, 1e-24);
+    }
+}
+
+class SharedScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SharedScenario, EnergyNeverRisesAndConstraintsHold) {
+  ARAP_REQUIRE_SHARED();
+  auto [scenario, mesh] = loadShared(GetParam());
+  const auto model = arap::buildModel(mesh, scenario.weights, scenario.energy);
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Deformer d(model, *local);
+  ASSERT_TRUE(d.setConstraints(scenario.constraints).ok());
+  double previous = d.energy();
+  const auto stats = d.run(std::min(scenario.iterations, 200), 0);
+  for (std::size_t k = 0; k < stats.size(); ++k) {
+    EXPECT_LE(stats[k].energy, previous * (1 + 1e-12) + 1e-300) << "iteration " << k + 1;
+    previous = stats[k].energy;
+  }
+  arap::Positions targets = mesh.positions;
+  scenario.constraints.applyTargets(mesh.positions, targets);
+  for (auto v : scenario.constraints.fixed)
+    EXPECT_EQ(d.positions().row(v), mesh.positions.row(v)) << "fixed vertex " << v;
+  for (const auto& h : scenario.constraints.handles)
+    for (auto v : h.vertices)
+      EXPECT_EQ(d.positions().row(v), targets.row(v)) << "handle vertex " << v;
+}
+
+INSTANTIATE_TEST_SUITE_P(All, SharedScenario, ::testing::ValuesIn(sharedScenarios()));
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(SharedScenario);
+
+class Reference : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Reference, ConvergedResultMatches) {
+  ARAP_REQUIRE_SHARED();
+  auto [scenario, mesh] = loadShared(GetParam());
+  auto reference = arap::readMesh(test::sharedDir() / "reference" / (GetParam() + "_1000.obj"));
+  ASSERT_TRUE(reference.ok());
+  const auto model = arap::buildModel(mesh, scenario.weights, scenario.energy);
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Deformer d(model, *local);
+  ASSERT_TRUE(d.setConstraints(scenario.constraints).ok());
+  d.run(1000, 1e-13);
+  const double referenceEnergy = arap::arapEnergy(model, reference->positions);
+  EXPECT_LT(rmsOverDiagonal(d.positions(), reference->positions), 1e-4);
+  EXPECT_NEAR(d.energy(), referenceEnergy, 1e-5 * std::abs(referenceEnergy));
+}
+
+INSTANTIATE_TEST_SUITE_P(Converged, Reference,
+                         ::testing::Values("square_21_bend", "bar1_bend", "cactus_highres_bend"));
+
+TEST(System, RefusesAComponentWithoutConstraints) {
+  arap::Mesh a = arap::makeTube(4, 5), b = arap::makeTube(4, 5);
+  arap::Mesh both;
+  both.positions.resize(a.positions.rows() * 2, 3);
+  both.positions << a.positions, (b.positions.rowwise() + Eigen::RowVector3d(0, 3, 0));
+  both.triangles.resize(a.triangles.rows() * 2, 3);
+  both.triangles << a.triangles,
+      (b.triangles.array() + static_cast<std::uint32_t>(a.positions.rows())).matrix();
+  const auto model = arap::buildModel(both, WeightType::Cotan, EnergyType::Spokes);
+  std::vector<std::uint8_t> mask(both.vertexCount(), 0);
+  mask[0] = 1;
+  auto system = arap::System::build(model, mask);
+  ASSERT_FALSE(system.ok());
+  EXPECT_NE(system.error().message.find("connected component 1 ("), std::string::npos);
+  EXPECT_NE(system.error().message.find(std::to_string(a.positions.rows()) + " vertices"),
+            std::string::npos)
+      << system.error().message;
+  mask[a.positions.rows()] = 1;
+  EXPECT_TRUE(arap::System::build(model, mask).ok());
+}
+
+TEST(System, RefusesWhenNothingIsFree) {
+  const auto model =
+      arap::buildModel(arap::makeTube(4, 5), WeightType::Uniform, EnergyType::Spokes);
+  std::vector<std::uint8_t> mask(model.rest.vertexCount(), 1);
+  auto system = arap::System::build(model, mask);
+  ASSERT_FALSE(system.ok());
+  EXPECT_NE(system.error().message.find("no free vertex"), std::string::npos);
+}
+
+TEST(System, EigenFallbackSolvesLikeCholmod) {
+  const auto tube = arap::makeTube(16, 8);
+  const auto bend = arap::makeBendScenario(tube);
+  const auto model = arap::buildModel(tube, WeightType::Cotan, EnergyType::Spokes);
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Deformer a(model, *local), b(model, *local);
+  ASSERT_TRUE(a.setConstraints(bend.constraints, arap::SolverKind::Auto).ok());
+  ASSERT_TRUE(b.setConstraints(bend.constraints, arap::SolverKind::Eigen).ok());
+  EXPECT_EQ(b.system()->solverName(), "eigen-simplicial-ldlt");
+  a.run(10, 0);
+  b.run(10, 0);
+  EXPECT_LT(rmsOverDiagonal(a.positions(), b.positions()), 1e-10);
+}
+
+TEST(Deformer, MovingTargetsDoesNotRefactor) {
+  const auto tube = arap::makeTube(16, 8);
+  auto bend = arap::makeBendScenario(tube);
+  const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Deformer d(model, *local);
+  ASSERT_TRUE(d.setConstraints(bend.constraints).ok());
+  const auto* before = d.system().get();
+  bend.constraints.handles[0].transform.degrees = 10;
+  d.setTargets(bend.constraints);
+  EXPECT_EQ(d.system().get(), before);
+  d.run(3, 0);
+  const auto v = bend.constraints.handles[0].vertices[0];
+  EXPECT_EQ(d.positions().row(v).transpose(),
+            bend.constraints.handles[0].transform.apply(tube.positions.row(v).transpose()));
+}
+
+TEST(Deformer, ToleranceStopsEarly) {
+  const auto tube = arap::makeTube(16, 8);
+  const auto bend = arap::makeBendScenario(tube);
+  const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Deformer d(model, *local);
+  ASSERT_TRUE(d.setConstraints(bend.constraints).ok());
+  const auto stats = d.run(1000, 1e-3);
+  EXPECT_LT(stats.size(), 1000u);
+  ASSERT_GE(stats.size(), 2u);
+  const double last = stats[stats.size() - 1].energy, prev = stats[stats.size() - 2].energy;
+  EXPECT_LE(std::abs(last - prev), 1e-3 * prev);
+}
+
+}  // namespace
