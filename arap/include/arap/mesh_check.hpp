@@ -1,6 +1,7 @@
 #pragma once
 // Validation report of `arap check MESH`: what a user needs to know before deforming a mesh.
 #include <cstddef>
+#include <optional>
 #include <string>
 
 #include "arap/mesh.hpp"
@@ -11,14 +12,18 @@ struct MeshReport {
   std::size_t vertices = 0;
   std::size_t faces = 0;
   std::size_t edges = 0;
-  std::size_t components = 0;          // connected through faces; isolated vertices not counted
+  std::size_t components = 0;  // connected through faces; isolated vertices not counted
   std::size_t boundaryLoops = 0;
   std::size_t boundaryEdges = 0;
-  std::size_t nonManifoldEdges = 0;    // edges shared by more than two faces
-  std::size_t nonManifoldVertices = 0; // vertices whose faces form more than one fan
-  std::size_t degenerateFaces = 0;     // zero area (including repeated indices)
+  std::size_t nonManifoldEdges = 0;     // edges shared by more than two faces
+  std::size_t nonManifoldVertices = 0;  // vertices whose faces form more than one fan
+  std::size_t degenerateFaces = 0;      // zero area (including repeated indices)
   std::size_t unreferencedVertices = 0;
   std::size_t negativeCotanEdges = 0;  // w_ij = ½(cot α + cot β) < 0, one term on a boundary
+  std::size_t obtuseTriangles = 0;     // an angle above 90° (degenerate faces not counted)
+  std::size_t duplicateFaces = 0;      // faces on the same three vertices as an earlier face
+  std::size_t sameDirectionEdges = 0;  // directed edges a->b that more than one face runs along
+  std::optional<std::size_t> genus;    // summed over components; none where non-manifold
 };
 
 MeshReport checkMesh(const Mesh& mesh);

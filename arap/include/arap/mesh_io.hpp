@@ -1,8 +1,11 @@
 #pragma once
 // Reading and writing meshes. OBJ keeps the order of the `v` lines exactly (scenario vertex
-// indices rely on it) and welds nothing; PLY, OFF and STL are read through assimp, and STL (a
-// triangle soup) is welded by exact position, which renumbers its vertices. Polygons are
-// triangulated as fans. Writing supports OBJ and PLY and is atomic (temporary file + rename).
+// indices rely on it) and welds nothing; PLY and OFF keep their vertex order too. STL (a triangle
+// soup) is welded by exact position, which renumbers its vertices in first-occurrence order.
+// Polygons are triangulated as fans. OBJ faces come through tinyobjloader, STL through assimp;
+// PLY and OFF have small readers of their own, because assimp holds coordinates in float and
+// clamps out-of-range OFF indices. Writing supports OBJ and PLY and is atomic (temporary file +
+// rename).
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -17,7 +20,8 @@ namespace arap {
 /// (the line is left out where the format has none to give).
 Result<Mesh> readMesh(const std::filesystem::path& path);
 
-/// Writes OBJ or PLY (by extension) with coordinates in full precision (%.17g), atomically.
+/// Writes OBJ or PLY (by extension), atomically, with coordinates in the shortest digits that
+/// read back to the same double (std::to_chars), so a write-read round trip is exact.
 Result<void> writeMesh(const std::filesystem::path& path, const Mesh& mesh);
 
 /// Writes `contents` to `path` atomically: a temporary file in the same folder, then rename.
