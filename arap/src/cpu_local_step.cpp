@@ -1,6 +1,8 @@
 // The CPU local step: covariance, rotation fit and right-hand side, in parallel over vertices.
 #include <omp.h>
 
+#include <vector>
+
 #include "arap/local_step.hpp"
 
 namespace arap {
@@ -22,7 +24,15 @@ inline Mat3 rotationAt(const Rotations& r, std::uint32_t i) {
 
 class CpuLocalStep final : public LocalStep {
  public:
-  explicit CpuLocalStep(const ArapModel& model) : model_(model) {}
+  explicit CpuLocalStep(const ArapModel& model) : model_(model) {
+    // Rest edges e_ij = p_i − p_j per one-ring entry, read in order instead of gathered.
+    const Topology& t = model.topology;
+    restEdges_.resize(t.neighbors.size());
+    for (std::uint32_t i = 0; i < t.vertexCount(); ++i)
+      for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
+        restEdges_[e] = row(model.rest.positions, i) - row(model.rest.positions, t.neighbors[e]);
+    bases_.assign(t.vertexCount(), Mat3::Identity());
+  }
 
   std::string name() const override { return "cpu"; }
 
@@ -30,61 +40,58 @@ class CpuLocalStep final : public LocalStep {
     const auto n = static_cast<std::int64_t>(model_.rest.vertexCount());
     Rotations& rot = out.rotations ? *out.rotations : scratch_;
     rot.resize(n, 9);
-    double energy = 0;
     const bool spokes = model_.energyType == EnergyType::Spokes;
-#pragma omp parallel for schedule(static) reduction(+ : energy) if (n >= kParallelMin)
-    for (std::int64_t i = 0; i < n; ++i) {
-      const auto v = static_cast<std::uint32_t>(i);
-      const Mat3 s = spokes ? spokesCovariance(v, current) : rimsCovariance(v, current);
-      const Mat3 r = closestRotation(s);
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rot.row(i).data()) = r;
-      if (out.energy) energy += spokes ? spokesEnergy(v, current, r) : rimsEnergy(v, current, r);
-    }
-    if (out.energy) *out.energy = energy;
-    if (!out.rhs) return;
-    out.rhs->resize(n, 3);
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (std::int64_t i = 0; i < n; ++i) {
       const auto v = static_cast<std::uint32_t>(i);
-      out.rhs->row(i) = (spokes ? spokesRhs(v, rot) : rimsRhs(v, rot)).transpose();
+      const Mat3 s = spokes ? spokesCovariance(v, current) : rimsCovariance(v, current);
+      // The previous fit's singular vectors are a close guess: fewer Jacobi sweeps.
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rot.row(i).data()) =
+          closestRotation(s, bases_[v]);
     }
+    if (out.rhs) out.rhs->resize(n, 3);
+    double energy = 0;
+#pragma omp parallel for schedule(static) reduction(+ : energy) if (n >= kParallelMin)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto v = static_cast<std::uint32_t>(i);
+      if (spokes) {
+        energy += spokesRhsAndEnergy(v, current, rot, out.rhs);
+      } else {
+        if (out.rhs) out.rhs->row(i) = rimsRhs(v, rot).transpose();
+        if (out.energy) energy += rimsEnergy(v, current, rotationAt(rot, v));
+      }
+    }
+    if (out.energy) *out.energy = energy;
   }
 
  private:
   // Spokes (Sorkine & Alexa 2007, eq. 5 and 9).
   Mat3 spokesCovariance(std::uint32_t i, const Positions& cur) const {
     const Topology& t = model_.topology;
-    const Vec3 pi = row(model_.rest.positions, i), qi = row(cur, i);
+    const Vec3 qi = row(cur, i);
     Mat3 s = Mat3::Zero();
-    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e) {
-      const std::uint32_t j = t.neighbors[e];
-      s.noalias() += model_.edgeWeights[e] * (pi - row(model_.rest.positions, j)) *
-                     (qi - row(cur, j)).transpose();
-    }
+    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
+      s.noalias() +=
+          (model_.edgeWeights[e] * restEdges_[e]) * (qi - row(cur, t.neighbors[e])).transpose();
     return s;
   }
-  double spokesEnergy(std::uint32_t i, const Positions& cur, const Mat3& r) const {
+  // b_i = Σ_j w_ij/2 (R_i + R_j) e_ij, and E_i = Σ_j w_ij ‖e'_ij − R_i e_ij‖² in the same pass.
+  double spokesRhsAndEnergy(std::uint32_t i, const Positions& cur, const Rotations& rot,
+                            Positions* rhs) const {
     const Topology& t = model_.topology;
-    const Vec3 pi = row(model_.rest.positions, i), qi = row(cur, i);
-    double e = 0;
-    for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
-      const std::uint32_t j = t.neighbors[k];
-      e += model_.edgeWeights[k] *
-           ((qi - row(cur, j)) - r * (pi - row(model_.rest.positions, j))).squaredNorm();
-    }
-    return e;
-  }
-  Vec3 spokesRhs(std::uint32_t i, const Rotations& rot) const {
-    const Topology& t = model_.topology;
-    const Vec3 pi = row(model_.rest.positions, i);
     const Mat3 ri = rotationAt(rot, i);
+    const Vec3 qi = row(cur, i);
     Vec3 b = Vec3::Zero();
+    double energy = 0;
     for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e) {
       const std::uint32_t j = t.neighbors[e];
-      b.noalias() += (0.5 * model_.edgeWeights[e]) *
-                     ((ri + rotationAt(rot, j)) * (pi - row(model_.rest.positions, j)));
+      const double w = model_.edgeWeights[e];
+      const Vec3 rie = ri * restEdges_[e];
+      b.noalias() += (0.5 * w) * (rie + rotationAt(rot, j) * restEdges_[e]);
+      energy += w * ((qi - row(cur, j)) - rie).squaredNorm();
     }
-    return b;
+    if (rhs) rhs->row(i) = b.transpose();
+    return energy;
   }
 
   // Spokes and rims (Chao et al. 2010): every edge of every face around i, weighted by c^f.
@@ -135,6 +142,8 @@ class CpuLocalStep final : public LocalStep {
   }
 
   const ArapModel& model_;
+  std::vector<Vec3> restEdges_;  // aligned with topology.neighbors
+  std::vector<Mat3> bases_;      // #V: right singular vectors of the last fit
   Rotations scratch_;
 };
 

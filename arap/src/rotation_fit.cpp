@@ -13,41 +13,43 @@ namespace {
 
 /// Eigen-decomposition of a symmetric 3×3 matrix by cyclic Jacobi rotations: a = v diag(λ) vᵀ.
 /// Jacobi keeps small eigenvalues accurate to working precision relative to the largest, which
-/// the closed-form cubic does not; three or four sweeps converge in double.
-void symmetricEigen(Eigen::Matrix3d a, Eigen::Vector3d& lambda, Eigen::Matrix3d& v) {
-  v.setIdentity();
-  for (int sweep = 0; sweep < 12; ++sweep) {
-    const double off = a(0, 1) * a(0, 1) + a(0, 2) * a(0, 2) + a(1, 2) * a(1, 2);
-    const double diag = a(0, 0) * a(0, 0) + a(1, 1) * a(1, 1) + a(2, 2) * a(2, 2);
-    if (off <= 1e-32 * diag || off == 0.0) break;
-    for (int p = 0; p < 2; ++p)
-      for (int q = p + 1; q < 3; ++q) {
-        const double apq = a(p, q);
-        if (apq == 0.0) continue;
-        const double theta = (a(q, q) - a(p, p)) / (2.0 * apq);
-        const double t =
-            (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
-        const double c = 1.0 / std::sqrt(t * t + 1.0);
-        const double s = t * c;
-        // a ← Jᵀ a J with J the rotation in the (p, q) plane.
-        for (int k = 0; k < 3; ++k) {
-          const double akp = a(k, p), akq = a(k, q);
-          a(k, p) = c * akp - s * akq;
-          a(k, q) = s * akp + c * akq;
-        }
-        for (int k = 0; k < 3; ++k) {
-          const double apk = a(p, k), aqk = a(q, k);
-          a(p, k) = c * apk - s * aqk;
-          a(q, k) = s * apk + c * aqk;
-        }
-        for (int k = 0; k < 3; ++k) {
-          const double vkp = v(k, p), vkq = v(k, q);
-          v(k, p) = c * vkp - s * vkq;
-          v(k, q) = s * vkp + c * vkq;
-        }
+/// the closed-form cubic does not. `v` holds the starting basis on entry (a good guess makes
+/// vᵀ a v nearly diagonal, so fewer sweeps) and the eigenvectors on return.
+void symmetricEigen(const Eigen::Matrix3d& input, Eigen::Vector3d& lambda, Eigen::Matrix3d& v) {
+  const Eigen::Matrix3d a = v.transpose() * input * v;
+  // The six distinct entries; d are the diagonal, o[k] the entry off the diagonal opposite k:
+  // o[0] = a12, o[1] = a02, o[2] = a01.
+  double d[3] = {a(0, 0), a(1, 1), a(2, 2)};
+  double o[3] = {0.5 * (a(1, 2) + a(2, 1)), 0.5 * (a(0, 2) + a(2, 0)), 0.5 * (a(0, 1) + a(1, 0))};
+  const double scale = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  for (int sweep = 0; sweep < 16; ++sweep) {
+    // Off-diagonal below 1e-13 of the diagonal: rotations accurate to that, and the energy,
+    // quadratic in the rotation error around its minimum, to about 1e-26.
+    if (o[0] * o[0] + o[1] * o[1] + o[2] * o[2] <= 1e-26 * scale) break;
+    for (int r = 2; r >= 0; --r) {  // planes (0,1), (0,2), (1,2): r is the index left out
+      const int p = r == 0 ? 1 : 0, q = r == 2 ? 1 : 2;
+      const double apq = o[r];
+      if (apq == 0.0) continue;
+      // Rotation that zeroes a_pq (the classic formulas: t = tan of the angle, stable form).
+      const double theta = (d[q] - d[p]) / (2.0 * apq);
+      const double t =
+          (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+      const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+      d[p] -= t * apq;
+      d[q] += t * apq;
+      o[r] = 0.0;
+      // The entries a_rp and a_rq; o[q] is a_rp (opposite q), o[p] is a_rq (opposite p).
+      const double arp = o[q], arq = o[p];
+      o[q] = c * arp - s * arq;
+      o[p] = s * arp + c * arq;
+      for (int k = 0; k < 3; ++k) {
+        const double vkp = v(k, p), vkq = v(k, q);
+        v(k, p) = c * vkp - s * vkq;
+        v(k, q) = s * vkp + c * vkq;
       }
+    }
   }
-  lambda = a.diagonal();
+  lambda = {d[0], d[1], d[2]};
 }
 
 Eigen::Vector3d anyOrthogonal(const Eigen::Vector3d& u) {
@@ -59,9 +61,14 @@ Eigen::Vector3d anyOrthogonal(const Eigen::Vector3d& u) {
 }  // namespace
 
 Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& s) {
+  Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
+  return closestRotation(s, basis);
+}
+
+Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& s, Eigen::Matrix3d& basis) {
   // Right singular vectors V from SᵀS = V Σ² Vᵀ, sorted by decreasing σ, with det V = +1.
   Eigen::Vector3d lambda;
-  Eigen::Matrix3d v;
+  Eigen::Matrix3d v = basis;
   symmetricEigen(s.transpose() * s, lambda, v);
   int order[3] = {0, 1, 2};
   if (lambda[order[0]] < lambda[order[1]]) std::swap(order[0], order[1]);
@@ -70,6 +77,7 @@ Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& s) {
   Eigen::Matrix3d vs;
   for (int k = 0; k < 3; ++k) vs.col(k) = v.col(order[k]);
   if (vs.determinant() < 0) vs.col(2) = -vs.col(2);
+  basis = vs;
 
   // U from S V = U Σ by Gram–Schmidt on the two largest directions; u3 = u1 × u2 makes
   // det U = +1, which is the same as flipping the column of U of the smallest singular value

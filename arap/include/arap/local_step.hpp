@@ -39,6 +39,10 @@ std::unique_ptr<LocalStep> makeCpuLocalStep(const ArapModel& model);
 /// Closest rotation to a 3×3 covariance S = Σ w e eᵀ' (rest × deformed): with S = U Σ Vᵀ,
 /// R = V Uᵀ, flipping the column of U of the smallest singular value when det would be −1.
 Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& covariance);
+/// The same, warm-started: `basis` is a guess of the right singular vectors V (e.g. from the
+/// previous iteration; the identity when there is none) and receives V. Same result, fewer
+/// Jacobi sweeps when the guess is close.
+Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& covariance, Eigen::Matrix3d& basis);
 
 /// E(current) with rotations refit from `current` (the energy reported beside a result).
 double arapEnergy(const ArapModel& model, const Positions& current);
