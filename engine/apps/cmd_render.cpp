@@ -1,0 +1,191 @@
+// `arap render (SCENARIO.json | MESH)`: a headless picture of a deformed scenario (fixed and
+// handle vertices coloured) or of a mesh as it is, written as PNG.
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arap/mesh_io.hpp"
+#include "commands.hpp"
+#include "deform_job.hpp"
+#include "engine/gpu/context.hpp"
+#include "engine/render/offscreen.hpp"
+#include "engine/render/render_mesh.hpp"
+#include "engine/render/renderer.hpp"
+
+namespace app {
+
+namespace {
+
+struct RenderArgs {
+  std::string input;
+  std::string output;
+  std::uint32_t width = 1280;
+  std::uint32_t height = 800;
+  int iterations = -1;
+  std::string meshRoot;
+  std::string backend = "auto";
+  std::string device;
+  bool showRest = false;
+  int timings = 0;
+};
+
+constexpr std::uint32_t kMaxSide = 8192;
+
+std::string lowerExtension(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+/// Per-vertex flags from the constraints; a vertex in a handle shows as a handle.
+std::vector<engine::render::VertexFlag> constraintFlags(const arap::Constraints& c,
+                                                        std::size_t vertexCount) {
+  using engine::render::VertexFlag;
+  std::vector<VertexFlag> flags(vertexCount, VertexFlag::Free);
+  for (auto v : c.fixed)
+    if (v < vertexCount) flags[v] = VertexFlag::Fixed;
+  for (const auto& h : c.handles)
+    for (auto v : h.vertices)
+      if (v < vertexCount) flags[v] = VertexFlag::Handle;
+  return flags;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+/// Renders `frames` more frames and prints their GPU pass times and wall-clock times as JSON.
+void printTimings(engine::render::Renderer& renderer, const engine::render::RenderMesh& mesh,
+                  const engine::render::FrameSettings& settings,
+                  engine::render::OffscreenTarget& target, int frames,
+                  const std::filesystem::path& input) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<double> wall, normals, scene, ssao, blur, composite, total;
+  for (int i = 0; i < frames; ++i) {
+    const auto start = Clock::now();
+    renderer.context().submitAndWait([&](const vk::raii::CommandBuffer& cmd) {
+      renderer.record(cmd, mesh, settings, target.output());
+    });
+    wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    const auto t = renderer.collectTimings();
+    normals.push_back(t.normals);
+    scene.push_back(t.scene);
+    ssao.push_back(t.ssao);
+    blur.push_back(t.blur);
+    composite.push_back(t.composite);
+    total.push_back(t.total());
+  }
+  const nlohmann::json doc = {{"input", input.string()},
+                              {"device", renderer.context().deviceName()},
+                              {"vertices", mesh.vertexCount()},
+                              {"triangles", mesh.triangleCount()},
+                              {"width", settings.camera.width},
+                              {"height", settings.camera.height},
+                              {"samples", int(renderer.options().samples)},
+                              {"ssao", settings.ssao},
+                              {"frames", frames},
+                              {"gpu_ms_median",
+                               {{"normals", median(normals)},
+                                {"scene", median(scene)},
+                                {"ssao", median(ssao)},
+                                {"blur", median(blur)},
+                                {"composite", median(composite)},
+                                {"total", median(total)}}},
+                              {"wall_ms_median", median(wall)},
+                              {"wall_ms_min", *std::min_element(wall.begin(), wall.end())}};
+  std::cout << doc.dump(2) << '\n';
+}
+
+int runRender(const RenderArgs& args) {
+  namespace r = engine::render;
+  if (args.width == 0 || args.height == 0 || args.width > kMaxSide || args.height > kMaxSide)
+    return badInput("--width and --height must be between 1 and " + std::to_string(kMaxSide));
+  auto backend = parseBackend(args.backend);
+  if (!backend) return badInput(backend.error().message);
+  const std::filesystem::path input = args.input;
+  const std::filesystem::path output = args.output.empty()
+                                           ? std::filesystem::path(input.stem().string() + ".png")
+                                           : std::filesystem::path(args.output);
+  if (lowerExtension(output) != ".png")
+    return badInput("-o " + output.string() + ": must end in .png");
+
+  arap::Mesh rest;
+  arap::Positions pose;
+  std::vector<r::VertexFlag> flags;
+  if (lowerExtension(input) == ".json") {
+    DeformOptions options;
+    options.scenarioPath = input;
+    options.meshRoot = args.meshRoot;
+    options.iterations = args.iterations;
+    options.backend = *backend;
+    options.deviceName = args.device;
+    auto result = deformScenario(options);
+    if (!result) return badInput(result.error().message);
+    rest = result->model->rest;
+    pose = std::move(result->deformed);
+    flags = constraintFlags(result->scenario.constraints, rest.vertexCount());
+  } else {
+    auto mesh = arap::readMesh(input);
+    if (!mesh) return badInput(mesh.error().message);
+    rest = std::move(*mesh);
+    pose = rest.positions;
+    flags.assign(rest.vertexCount(), r::VertexFlag::Free);
+  }
+
+  engine::gpu::ContextOptions contextOptions;
+  contextOptions.deviceName = args.device;
+  auto context = engine::gpu::Context::create(contextOptions);
+  if (!context) return badInput("no Vulkan device to render with: " + context.error().message);
+  r::Renderer renderer(**context);
+  r::RenderMesh mesh(renderer, rest);
+  mesh.setPositions(pose);
+  mesh.setFlags(flags);
+
+  // Frame the rest pose and the deformed one together so that neither is cut off.
+  r::Bounds bounds = r::boundsOf(rest.positions);
+  bounds.extend(r::boundsOf(pose));
+  r::FrameSettings settings;
+  settings.camera = r::homeView(bounds, args.width, args.height);
+  settings.showRest = args.showRest;
+  r::OffscreenTarget target(renderer, args.width, args.height);
+  const r::RgbaImage image = r::renderToImage(renderer, mesh, settings, target);
+  if (auto written = r::writePng(output, image); !written) return badInput(written.error().message);
+  if (args.timings > 0) printTimings(renderer, mesh, settings, target, args.timings, input);
+  std::fprintf(stderr, "wrote %s (%u×%u, %u triangles, %s)\n", output.string().c_str(), args.width,
+               args.height, mesh.triangleCount(), (*context)->deviceName().c_str());
+  return 0;
+}
+
+}  // namespace
+
+void registerRender(CLI::App& app, CommandRunner& runner) {
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "render", "Render a deformed scenario (.json) or a mesh to a PNG, without a window");
+  cmd->add_option("input", args->input, "scenario (.json) or mesh (.obj, .ply, .off, .stl)")
+      ->required();
+  cmd->add_option("-o,--output", args->output, "PNG to write (default: the input's stem + .png)");
+  cmd->add_option("--width", args->width, "image width in pixels (default 1280)");
+  cmd->add_option("--height", args->height, "image height in pixels (default 800)");
+  cmd->add_option("--iterations", args->iterations,
+                  "local/global iterations (default: the scenario's)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--mesh-root", args->meshRoot, "folder the scenario's mesh path is relative to");
+  cmd->add_option("--backend", args->backend, kBackendHelp);
+  cmd->add_option("--device", args->device, "Vulkan device name (substring)");
+  cmd->add_flag("--show-rest", args->showRest, "overlay the rest pose as a faint wireframe");
+  cmd->add_option("--timings", args->timings,
+                  "render N more frames and print their GPU pass and wall-clock times (JSON)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->callback([args, &runner] { runner.run = [args] { return runRender(*args); }; });
+}
+
+}  // namespace app

@@ -1,0 +1,109 @@
+#pragma once
+// Internals shared by renderer.cpp, renderer_setup.cpp and render_mesh.cpp; not for callers.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include <vulkan/vulkan_raii.hpp>
+
+#include "engine/gpu/buffer.hpp"
+#include "engine/gpu/context.hpp"
+#include "engine/gpu/timestamps.hpp"
+#include "engine/render/image.hpp"
+#include "engine/render/render_mesh.hpp"
+#include "engine/render/renderer.hpp"
+
+namespace engine::render {
+
+// Timestamp slots of one frame: before the normals, then after each group of passes.
+inline constexpr std::uint32_t kTimestampCount = 6;
+
+inline constexpr vk::Format kSceneColorFormat = vk::Format::eR8G8B8A8Srgb;
+inline constexpr vk::Format kDepthFormat = vk::Format::eD32Sfloat;
+inline constexpr vk::Format kAoFormat = vk::Format::eR16G16Sfloat;
+
+/// Attachments and descriptor sets that depend on the output's size.
+struct FrameTargets {
+  FrameTargets(const Renderer::Impl& renderer, vk::Extent2D extent);
+
+  vk::Extent2D extent;
+  vk::Extent2D aoExtent;  // half resolution, rounded up
+  Image colorMs;          // multisampled scene colour, resolved into colorResolved
+  Image depthMs;          // its sample 0 resolved into depthResolved
+  Image colorResolved;
+  Image depthResolved;  // read by the post passes
+  Image aoA;            // SSAO output, then the vertical blur's
+  Image aoB;            // horizontal blur's
+  bool fresh = true;    // AO images still in the undefined layout
+  vk::raii::Framebuffer sceneFramebuffer = nullptr;
+  vk::raii::Framebuffer ssaoFramebuffer = nullptr;   // into aoA
+  vk::raii::Framebuffer blurHFramebuffer = nullptr;  // into aoB
+  vk::raii::Framebuffer blurVFramebuffer = nullptr;  // into aoA
+  // The sets are freed before their pool.
+  vk::raii::DescriptorPool pool = nullptr;
+  vk::raii::DescriptorSet ssaoSet = nullptr;
+  vk::raii::DescriptorSet blurHSet = nullptr;
+  vk::raii::DescriptorSet blurVSet = nullptr;
+  vk::raii::DescriptorSet compositeSet = nullptr;
+};
+
+struct Renderer::Impl {
+  Impl(const gpu::Context& context, const RendererOptions& options);  // renderer_setup.cpp
+
+  const gpu::Context& context;
+  RendererOptions options;
+  bool encodeSrgb = false;  // the output format is UNORM: the composite shader encodes
+
+  vk::raii::Sampler sampler = nullptr;  // nearest, clamped: the post passes use texelFetch
+  vk::raii::DescriptorSetLayout normalsSetLayout = nullptr;
+  vk::raii::DescriptorSetLayout postSetLayout = nullptr;
+  vk::raii::PipelineLayout normalsLayout = nullptr;
+  vk::raii::PipelineLayout meshLayout = nullptr;
+  vk::raii::PipelineLayout postLayout = nullptr;
+  vk::raii::RenderPass scenePass = nullptr;
+  vk::raii::RenderPass aoPass = nullptr;
+  vk::raii::RenderPass finalPass = nullptr;
+  vk::raii::Pipeline normalsPipeline = nullptr;
+  vk::raii::Pipeline meshPipeline = nullptr;
+  vk::raii::Pipeline wireHiddenPipeline = nullptr;  // no depth test: the faint part
+  vk::raii::Pipeline wirePipeline = nullptr;        // depth-tested: the visible part
+  vk::raii::Pipeline ssaoPipeline = nullptr;
+  vk::raii::Pipeline blurPipeline = nullptr;
+  vk::raii::Pipeline compositePipeline = nullptr;
+
+  std::vector<gpu::TimestampQueries> timers;  // one per frame slot
+  std::unique_ptr<FrameTargets> targets;
+  PassTimes last;
+};
+
+struct RenderMesh::Impl {
+  Impl(const Renderer& renderer, const arap::Mesh& rest);  // render_mesh.cpp
+
+  /// The normals shader's descriptor set reading `positions` (made once per buffer).
+  vk::DescriptorSet normalsSet(vk::Buffer positions);
+
+  const gpu::Context& context;
+  const Renderer::Impl& renderer;
+  std::uint32_t vertexCount = 0;
+  std::uint32_t triangleCount = 0;
+  std::uint32_t edgeCount = 0;
+  Bounds restBounds;
+
+  gpu::Buffer triangles;      // #F × 3 uint32: index buffer and normals input
+  gpu::Buffer faceOffsets;    // #V + 1 uint32
+  gpu::Buffer faces;          // Σ valence uint32
+  gpu::Buffer positions;      // #V × 3 float, the CPU path's
+  gpu::Buffer normals;        // #V × 3 float, written by the normals shader
+  gpu::Buffer flags;          // #V uint32
+  gpu::Buffer restPositions;  // #V × 3 float
+  gpu::Buffer edges;          // #E × 2 uint32, the rest pose's wireframe
+  vk::Buffer drawPositions;   // the buffer drawn: positions, or the caller's
+
+  // The sets are freed before their pool.
+  vk::raii::DescriptorPool pool = nullptr;
+  std::vector<std::pair<vk::Buffer, vk::raii::DescriptorSet>> sets;
+};
+
+}  // namespace engine::render

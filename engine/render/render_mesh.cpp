@@ -1,0 +1,164 @@
+#include "engine/render/render_mesh.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <stdexcept>
+#include <vector>
+
+#include "engine/render/render_internal.hpp"
+#include "render_shared.h"
+
+namespace engine::render {
+
+namespace {
+
+using BufferUsage = vk::BufferUsageFlagBits;
+
+static_assert(std::uint32_t(VertexFlag::Free) == shader::kFlagFree &&
+              std::uint32_t(VertexFlag::Fixed) == shader::kFlagFixed &&
+              std::uint32_t(VertexFlag::Handle) == shader::kFlagHandle &&
+              std::uint32_t(VertexFlag::Region) == shader::kFlagRegion);
+static_assert(sizeof(VertexFlag) == sizeof(std::uint32_t));
+
+// Sets of the normals shader a mesh can hold: its own positions and a few external buffers.
+constexpr std::uint32_t kMaxPositionSources = 8;
+
+template <class T>
+gpu::Buffer makeFilled(const gpu::Context& context, const std::vector<T>& data,
+                       vk::BufferUsageFlags usage, gpu::MemoryIntent intent) {
+  gpu::Buffer buffer(context, std::max<vk::DeviceSize>(data.size() * sizeof(T), 4), usage, intent);
+  if (!data.empty()) buffer.upload(context, std::span<const T>(data));
+  return buffer;
+}
+
+std::vector<float> toFloats(const arap::Positions& p) {
+  std::vector<float> out(std::size_t(p.rows()) * 3);
+  for (Eigen::Index i = 0; i < p.rows(); ++i)
+    for (int k = 0; k < 3; ++k) out[std::size_t(i) * 3 + k] = float(p(i, k));
+  return out;
+}
+
+}  // namespace
+
+RenderMesh::Impl::Impl(const Renderer& r, const arap::Mesh& rest)
+    : context(r.context()),
+      renderer(r.impl()),
+      vertexCount(std::uint32_t(rest.vertexCount())),
+      triangleCount(std::uint32_t(rest.faceCount())),
+      restBounds(boundsOf(rest.positions)),
+      triangles(makeFilled(
+          context,
+          std::vector<std::uint32_t>(rest.triangles.data(),
+                                     rest.triangles.data() + rest.triangles.size()),
+          BufferUsage::eIndexBuffer | BufferUsage::eStorageBuffer, gpu::MemoryIntent::DeviceLocal)),
+      faceOffsets(context, 4 * (vertexCount + 1), BufferUsage::eStorageBuffer,
+                  gpu::MemoryIntent::DeviceLocal),
+      faces(context, 4 * std::max<vk::DeviceSize>(3 * triangleCount, 1),
+            BufferUsage::eStorageBuffer, gpu::MemoryIntent::DeviceLocal),
+      positions(makeFilled(context, toFloats(rest.positions),
+                           BufferUsage::eVertexBuffer | BufferUsage::eStorageBuffer,
+                           gpu::MemoryIntent::Upload)),
+      normals(context, std::max<vk::DeviceSize>(12 * vertexCount, 4),
+              BufferUsage::eVertexBuffer | BufferUsage::eStorageBuffer,
+              gpu::MemoryIntent::DeviceLocal),
+      flags(makeFilled(context, std::vector<std::uint32_t>(vertexCount, shader::kFlagFree),
+                       BufferUsage::eVertexBuffer, gpu::MemoryIntent::Upload)),
+      restPositions(makeFilled(context, toFloats(rest.positions), BufferUsage::eVertexBuffer,
+                               gpu::MemoryIntent::DeviceLocal)),
+      edges(context, 4, BufferUsage::eIndexBuffer, gpu::MemoryIntent::DeviceLocal),
+      drawPositions(positions.handle()) {
+  // Vertex → incident faces, CSR.
+  std::vector<std::uint32_t> offsets(vertexCount + 1, 0);
+  for (Eigen::Index f = 0; f < rest.triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ++offsets[rest.triangles(f, k) + 1];
+  for (std::uint32_t v = 0; v < vertexCount; ++v) offsets[v + 1] += offsets[v];
+  std::vector<std::uint32_t> incident(offsets.back());
+  std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+  for (Eigen::Index f = 0; f < rest.triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k) incident[cursor[rest.triangles(f, k)]++] = std::uint32_t(f);
+  faceOffsets.upload(context, std::span<const std::uint32_t>(offsets));
+  if (!incident.empty()) faces.upload(context, std::span<const std::uint32_t>(incident));
+
+  // Unique undirected edges for the wireframe.
+  std::vector<std::uint64_t> keys;
+  keys.reserve(std::size_t(triangleCount) * 3);
+  for (Eigen::Index f = 0; f < rest.triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint64_t a = rest.triangles(f, k);
+      const std::uint64_t b = rest.triangles(f, (k + 1) % 3);
+      keys.push_back(std::min(a, b) << 32 | std::max(a, b));
+    }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<std::uint32_t> pairs;
+  pairs.reserve(keys.size() * 2);
+  for (std::uint64_t key : keys) {
+    pairs.push_back(std::uint32_t(key >> 32));
+    pairs.push_back(std::uint32_t(key & 0xffffffffu));
+  }
+  edgeCount = std::uint32_t(keys.size());
+  edges = makeFilled(context, pairs, BufferUsage::eIndexBuffer, gpu::MemoryIntent::DeviceLocal);
+
+  const vk::DescriptorPoolSize size(vk::DescriptorType::eStorageBuffer, 5 * kMaxPositionSources);
+  pool = vk::raii::DescriptorPool(
+      context.device(),
+      vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
+                                   kMaxPositionSources, size));
+}
+
+vk::DescriptorSet RenderMesh::Impl::normalsSet(vk::Buffer source) {
+  for (const auto& [buffer, set] : sets)
+    if (buffer == source) return *set;
+  if (sets.size() == kMaxPositionSources) throw std::runtime_error("too many position buffers");
+  const auto& device = context.device();
+  const vk::DescriptorSetLayout layout = *renderer.normalsSetLayout;
+  auto allocated = vk::raii::DescriptorSets(device, vk::DescriptorSetAllocateInfo(*pool, layout));
+  vk::raii::DescriptorSet set = std::move(allocated[0]);
+  const std::array infos{vk::DescriptorBufferInfo(source, 0, 12 * vk::DeviceSize(vertexCount)),
+                         vk::DescriptorBufferInfo(triangles.handle(), 0, VK_WHOLE_SIZE),
+                         vk::DescriptorBufferInfo(faceOffsets.handle(), 0, VK_WHOLE_SIZE),
+                         vk::DescriptorBufferInfo(faces.handle(), 0, VK_WHOLE_SIZE),
+                         vk::DescriptorBufferInfo(normals.handle(), 0, VK_WHOLE_SIZE)};
+  std::array<vk::WriteDescriptorSet, 5> writes;
+  for (std::uint32_t i = 0; i < 5; ++i)
+    writes[i] =
+        vk::WriteDescriptorSet(*set, i, 0, vk::DescriptorType::eStorageBuffer, {}, infos[i]);
+  device.updateDescriptorSets(writes, {});
+  const vk::DescriptorSet handle = *set;
+  sets.emplace_back(source, std::move(set));
+  return handle;
+}
+
+RenderMesh::RenderMesh(const Renderer& renderer, const arap::Mesh& rest)
+    : impl_(std::make_unique<Impl>(renderer, rest)) {}
+
+RenderMesh::~RenderMesh() = default;
+
+void RenderMesh::setPositions(const arap::Positions& positions) {
+  assert(std::uint32_t(positions.rows()) == impl_->vertexCount);
+  const std::vector<float> data = toFloats(positions);
+  impl_->positions.upload(impl_->context, std::span<const float>(data));
+  impl_->drawPositions = impl_->positions.handle();
+}
+
+void RenderMesh::usePositionsBuffer(vk::Buffer buffer) {
+  impl_->drawPositions = buffer ? buffer : impl_->positions.handle();
+}
+
+void RenderMesh::setFlags(std::span<const VertexFlag> flags) {
+  assert(flags.size() == impl_->vertexCount);
+  impl_->flags.upload(impl_->context, flags.data(), flags.size_bytes());
+}
+
+std::uint32_t RenderMesh::vertexCount() const {
+  return impl_->vertexCount;
+}
+std::uint32_t RenderMesh::triangleCount() const {
+  return impl_->triangleCount;
+}
+const Bounds& RenderMesh::restBounds() const {
+  return impl_->restBounds;
+}
+
+}  // namespace engine::render

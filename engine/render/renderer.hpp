@@ -1,0 +1,112 @@
+#pragma once
+// The mesh renderer. One frame is four kinds of pass, recorded into the caller's command buffer:
+//   1. normals (compute): per-vertex normals of the positions being drawn;
+//   2. scene (MSAA): the shaded mesh, its view normals and depth, and the rest-pose wireframe;
+//   3. SSAO at half resolution, then a two-pass depth-aware blur;
+//   4. final: background, colour × AO, then the caller's overlay (Dear ImGui) in the same
+//      classic VkRenderPass, into any image of the output format (offscreen or swapchain).
+// The internal attachments follow the output's size; the output target is created apart from
+// the passes so that the editor can point the final pass at each swapchain image.
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include <vulkan/vulkan_raii.hpp>
+
+#include "engine/gpu/context.hpp"
+#include "engine/render/camera.hpp"
+
+namespace engine::render {
+
+class RenderMesh;
+
+/// GPU time of each pass of one frame, milliseconds.
+struct PassTimes {
+  double normals = 0;
+  double scene = 0;
+  double ssao = 0;
+  double blur = 0;
+  double composite = 0;  // including the caller's overlay
+  double total() const { return normals + scene + ssao + blur + composite; }
+};
+
+struct RendererOptions {
+  /// Format of the images the final pass writes. For an sRGB format the hardware encodes
+  /// (cheaper on lavapipe); for a UNORM one the shader does, so both show the same picture.
+  vk::Format outputFormat = vk::Format::eR8G8B8A8Srgb;
+  /// Layout the final pass leaves the output in: transfer source for readback, present source
+  /// (vk::ImageLayout::ePresentSrcKHR) for a swapchain.
+  vk::ImageLayout outputLayout = vk::ImageLayout::eTransferSrcOptimal;
+  /// Samples of the scene pass; more than one (the SSAO pass reads a multisampled target).
+  vk::SampleCountFlagBits samples = vk::SampleCountFlagBits::e4;
+  /// Frames that may be in flight at once: each has its own timestamp queries.
+  std::uint32_t framesInFlight = 2;
+};
+
+struct FrameSettings {
+  Camera camera;  // its width and height must match the output's extent
+  bool ssao = true;
+  float aoStrength = 1.0f;  // 0: no darkening, 1: full
+  /// World units; 0: 8 % of the distance from the eye to the target.
+  double aoRadius = 0;
+  /// Draw the rest pose as a faint wireframe over the scene.
+  bool showRest = false;
+  /// Debugging: show the blurred ambient occlusion term alone, in grey.
+  bool showAoOnly = false;
+};
+
+/// A framebuffer over one image view of the output format, for the final pass.
+class OutputTarget {
+ public:
+  OutputTarget(vk::raii::Framebuffer framebuffer, vk::Extent2D extent)
+      : framebuffer_(std::move(framebuffer)), extent_(extent) {}
+  vk::Framebuffer framebuffer() const { return *framebuffer_; }
+  vk::Extent2D extent() const { return extent_; }
+
+ private:
+  vk::raii::Framebuffer framebuffer_;
+  vk::Extent2D extent_;
+};
+
+using OverlayRecorder = std::function<void(const vk::raii::CommandBuffer&)>;
+
+class Renderer {
+ public:
+  explicit Renderer(const gpu::Context& context, const RendererOptions& options = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  const gpu::Context& context() const;
+  const RendererOptions& options() const;
+
+  /// The final pass: one colour attachment of outputFormat (load: don't care, final layout:
+  /// outputLayout), one subpass. Hand it to ImGui_ImplVulkan_Init.
+  vk::RenderPass finalRenderPass() const;
+  /// A framebuffer of the final pass over `view` (an image of outputFormat, colour-attachment
+  /// usage).
+  OutputTarget createOutputTarget(vk::ImageView view, vk::Extent2D extent) const;
+
+  /// Records one frame into `cmd` (outside any render pass): normals, scene, SSAO, blur and the
+  /// final pass into `output`, with `overlay` recorded inside the final pass after the
+  /// composite. Positions drawn: the mesh's current source (RenderMesh::setPositions or
+  /// usePositionsBuffer); writes to it by compute or transfer earlier in the same queue are
+  /// made visible here. When the output's size differs from the last frame's, the internal
+  /// attachments are recreated (after waiting for the device to go idle).
+  void record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh,
+              const FrameSettings& settings, const OutputTarget& output,
+              std::uint32_t frameSlot = 0, const OverlayRecorder& overlay = {});
+
+  /// Reads the timestamps of the frame last recorded with `frameSlot`; call once its
+  /// submission has finished. Also stored as lastPassTimes().
+  PassTimes collectTimings(std::uint32_t frameSlot = 0);
+  const PassTimes& lastPassTimes() const;
+
+  struct Impl;
+  Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace engine::render

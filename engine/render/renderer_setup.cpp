@@ -1,0 +1,307 @@
+// Renderer::Impl: samplers, descriptor layouts, render passes and pipelines (all fixed for the
+// renderer's life).
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "engine/render/render_internal.hpp"
+#include "render_shared.h"
+
+namespace engine::render {
+
+namespace {
+
+const std::uint32_t kNormalsComp[] = {
+#include "shaders/normals.comp.inc"
+};
+const std::uint32_t kMeshVert[] = {
+#include "shaders/mesh.vert.inc"
+};
+const std::uint32_t kMeshFrag[] = {
+#include "shaders/mesh.frag.inc"
+};
+const std::uint32_t kWireVert[] = {
+#include "shaders/wire.vert.inc"
+};
+const std::uint32_t kWireFrag[] = {
+#include "shaders/wire.frag.inc"
+};
+const std::uint32_t kFullscreenVert[] = {
+#include "shaders/fullscreen.vert.inc"
+};
+const std::uint32_t kSsaoFrag[] = {
+#include "shaders/ssao.frag.inc"
+};
+const std::uint32_t kBlurFrag[] = {
+#include "shaders/blur.frag.inc"
+};
+const std::uint32_t kCompositeFrag[] = {
+#include "shaders/composite.frag.inc"
+};
+
+vk::raii::ShaderModule makeModule(const vk::raii::Device& device,
+                                  std::span<const std::uint32_t> code) {
+  return {device, vk::ShaderModuleCreateInfo({}, code.size_bytes(), code.data())};
+}
+
+bool isSrgb(vk::Format format) {
+  switch (format) {
+    case vk::Format::eR8G8B8A8Srgb:
+    case vk::Format::eB8G8R8A8Srgb:
+    case vk::Format::eA8B8G8R8SrgbPack32:
+    case vk::Format::eR8G8B8Srgb:
+    case vk::Format::eB8G8R8Srgb:
+      return true;
+    default:
+      return false;
+  }
+}
+
+vk::raii::DescriptorSetLayout makeSetLayout(const vk::raii::Device& device, vk::DescriptorType type,
+                                            std::uint32_t count, vk::ShaderStageFlags stages) {
+  std::vector<vk::DescriptorSetLayoutBinding> bindings;
+  for (std::uint32_t i = 0; i < count; ++i) bindings.emplace_back(i, type, 1, stages);
+  return {device, vk::DescriptorSetLayoutCreateInfo({}, bindings)};
+}
+
+vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device,
+                                            const vk::raii::DescriptorSetLayout* setLayout,
+                                            vk::ShaderStageFlags pushStages,
+                                            std::uint32_t pushBytes) {
+  const vk::PushConstantRange range(pushStages, 0, pushBytes);
+  vk::PipelineLayoutCreateInfo info;
+  vk::DescriptorSetLayout set;
+  if (setLayout) {
+    set = **setLayout;
+    info.setSetLayouts(set);
+  }
+  info.setPushConstantRanges(range);
+  return {device, info};
+}
+
+// Scene pass: 0 multisampled colour, 1 multisampled depth, 2 resolved colour, 3 depth sample 0
+// (a core 1.2 depth resolve, hence the RenderPass2 form).
+vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
+                                   vk::SampleCountFlagBits samples) {
+  using L = vk::ImageLayout;
+  using Load = vk::AttachmentLoadOp;
+  using Store = vk::AttachmentStoreOp;
+  const auto attachment = [](vk::Format format, vk::SampleCountFlagBits count, Load load,
+                             Store store, L finalLayout) {
+    return vk::AttachmentDescription2({}, format, count, load, store, Load::eDontCare,
+                                      Store::eDontCare, L::eUndefined, finalLayout);
+  };
+  const auto one = vk::SampleCountFlagBits::e1;
+  const std::array attachments{
+      attachment(kSceneColorFormat, samples, Load::eClear, Store::eDontCare,
+                 L::eColorAttachmentOptimal),
+      attachment(kDepthFormat, samples, Load::eClear, Store::eDontCare,
+                 L::eDepthStencilAttachmentOptimal),
+      attachment(kSceneColorFormat, one, Load::eDontCare, Store::eStore, L::eShaderReadOnlyOptimal),
+      attachment(kDepthFormat, one, Load::eDontCare, Store::eStore, L::eShaderReadOnlyOptimal),
+  };
+  const auto color = vk::ImageAspectFlagBits::eColor;
+  const auto depthAspect = vk::ImageAspectFlagBits::eDepth;
+  const vk::AttachmentReference2 colorRef(0, L::eColorAttachmentOptimal, color);
+  const vk::AttachmentReference2 depthRef(1, L::eDepthStencilAttachmentOptimal, depthAspect);
+  const vk::AttachmentReference2 colorResolve(2, L::eColorAttachmentOptimal, color);
+  const vk::AttachmentReference2 depthResolve(3, L::eDepthStencilAttachmentOptimal, depthAspect);
+  const vk::SubpassDescriptionDepthStencilResolve resolveDepth(
+      vk::ResolveModeFlagBits::eSampleZero, vk::ResolveModeFlagBits::eSampleZero, &depthResolve);
+  vk::SubpassDescription2 subpass({}, vk::PipelineBindPoint::eGraphics, 0, {}, colorRef,
+                                  colorResolve, &depthRef);
+  subpass.setPNext(&resolveDepth);
+  using S = vk::PipelineStageFlagBits;
+  using A = vk::AccessFlagBits;
+  const vk::PipelineStageFlags writeStages =
+      S::eColorAttachmentOutput | S::eEarlyFragmentTests | S::eLateFragmentTests;
+  const vk::AccessFlags writes = A::eColorAttachmentWrite | A::eDepthStencilAttachmentWrite;
+  const std::array dependencies{
+      // The previous frame's post passes read these images; its attachment writes came before.
+      vk::SubpassDependency2(VK_SUBPASS_EXTERNAL, 0, S::eFragmentShader | writeStages, writeStages,
+                             writes,
+                             writes | A::eDepthStencilAttachmentRead | A::eColorAttachmentRead),
+      // Resolves count as attachment writes (colour stage for both aspects).
+      vk::SubpassDependency2(0, VK_SUBPASS_EXTERNAL, writeStages, S::eFragmentShader, writes,
+                             A::eShaderRead),
+  };
+  return {device, vk::RenderPassCreateInfo2({}, attachments, subpass, dependencies)};
+}
+
+// One colour attachment, left in `finalLayout`; the AO passes and the final pass.
+vk::raii::RenderPass makeSinglePass(const vk::raii::Device& device, vk::Format format,
+                                    vk::ImageLayout finalLayout, bool toTransfer) {
+  using L = vk::ImageLayout;
+  using S = vk::PipelineStageFlagBits;
+  using A = vk::AccessFlagBits;
+  const vk::AttachmentDescription attachment(
+      {}, format, vk::SampleCountFlagBits::e1, vk::AttachmentLoadOp::eDontCare,
+      vk::AttachmentStoreOp::eStore, vk::AttachmentLoadOp::eDontCare,
+      vk::AttachmentStoreOp::eDontCare, L::eUndefined, finalLayout);
+  const vk::AttachmentReference color(0, L::eColorAttachmentOptimal);
+  const vk::SubpassDescription subpass({}, vk::PipelineBindPoint::eGraphics, {}, color);
+  const std::array dependencies{
+      // Inputs written by earlier passes; earlier reads of (or copies from) the attachment.
+      vk::SubpassDependency(VK_SUBPASS_EXTERNAL, 0,
+                            S::eColorAttachmentOutput | S::eFragmentShader | S::eTransfer,
+                            S::eColorAttachmentOutput | S::eFragmentShader,
+                            A::eColorAttachmentWrite, A::eColorAttachmentWrite | A::eShaderRead),
+      toTransfer
+          ? vk::SubpassDependency(0, VK_SUBPASS_EXTERNAL, S::eColorAttachmentOutput, S::eTransfer,
+                                  A::eColorAttachmentWrite, A::eTransferRead)
+          : vk::SubpassDependency(0, VK_SUBPASS_EXTERNAL, S::eColorAttachmentOutput,
+                                  S::eFragmentShader, A::eColorAttachmentWrite, A::eShaderRead),
+  };
+  return {device, vk::RenderPassCreateInfo({}, attachment, subpass, dependencies)};
+}
+
+struct GraphicsDesc {
+  std::span<const std::uint32_t> vert;
+  std::span<const std::uint32_t> frag;
+  std::span<const vk::VertexInputBindingDescription> bindings;
+  std::span<const vk::VertexInputAttributeDescription> attributes;
+  vk::PrimitiveTopology topology = vk::PrimitiveTopology::eTriangleList;
+  vk::SampleCountFlagBits samples = vk::SampleCountFlagBits::e1;
+  bool depthTest = false;
+  bool depthWrite = false;
+  std::span<const vk::PipelineColorBlendAttachmentState> blends;
+  vk::PipelineLayout layout;
+  vk::RenderPass renderPass;
+};
+
+vk::raii::Pipeline makeGraphics(const vk::raii::Device& device, const GraphicsDesc& d) {
+  const auto vert = makeModule(device, d.vert);
+  const auto frag = makeModule(device, d.frag);
+  const std::array stages{
+      vk::PipelineShaderStageCreateInfo({}, vk::ShaderStageFlagBits::eVertex, *vert, "main"),
+      vk::PipelineShaderStageCreateInfo({}, vk::ShaderStageFlagBits::eFragment, *frag, "main")};
+  const vk::PipelineVertexInputStateCreateInfo vertexInput({}, d.bindings, d.attributes);
+  const vk::PipelineInputAssemblyStateCreateInfo assembly({}, d.topology);
+  const vk::PipelineViewportStateCreateInfo viewport({}, 1, nullptr, 1, nullptr);
+  vk::PipelineRasterizationStateCreateInfo raster;
+  raster.setPolygonMode(vk::PolygonMode::eFill)
+      .setCullMode(vk::CullModeFlagBits::eNone)  // open surfaces show both sides
+      .setFrontFace(vk::FrontFace::eCounterClockwise)
+      .setLineWidth(1.0f);
+  const vk::PipelineMultisampleStateCreateInfo multisample({}, d.samples);
+  vk::PipelineDepthStencilStateCreateInfo depth;
+  depth.setDepthTestEnable(d.depthTest)
+      .setDepthWriteEnable(d.depthWrite)
+      .setDepthCompareOp(vk::CompareOp::eLessOrEqual);
+  const vk::PipelineColorBlendStateCreateInfo blend({}, false, vk::LogicOp::eCopy, d.blends);
+  const std::array dynamics{vk::DynamicState::eViewport, vk::DynamicState::eScissor};
+  const vk::PipelineDynamicStateCreateInfo dynamic({}, dynamics);
+  const vk::GraphicsPipelineCreateInfo info({}, stages, &vertexInput, &assembly, nullptr, &viewport,
+                                            &raster, &multisample, &depth, &blend, &dynamic,
+                                            d.layout, d.renderPass, 0);
+  return {device, nullptr, info};
+}
+
+constexpr vk::ColorComponentFlags kRgba =
+    vk::ColorComponentFlagBits::eR | vk::ColorComponentFlagBits::eG |
+    vk::ColorComponentFlagBits::eB | vk::ColorComponentFlagBits::eA;
+
+vk::PipelineColorBlendAttachmentState opaque() {
+  return vk::PipelineColorBlendAttachmentState().setColorWriteMask(kRgba);
+}
+
+}  // namespace
+
+Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
+    : context(ctx), options(opts), encodeSrgb(!isSrgb(opts.outputFormat)) {
+  const auto& device = context.device();
+  using Stage = vk::ShaderStageFlagBits;
+
+  sampler = vk::raii::Sampler(device, vk::SamplerCreateInfo{}
+                                          .setMagFilter(vk::Filter::eNearest)
+                                          .setMinFilter(vk::Filter::eNearest)
+                                          .setAddressModeU(vk::SamplerAddressMode::eClampToEdge)
+                                          .setAddressModeV(vk::SamplerAddressMode::eClampToEdge)
+                                          .setAddressModeW(vk::SamplerAddressMode::eClampToEdge)
+                                          .setMaxLod(0.0f));
+
+  normalsSetLayout = makeSetLayout(device, vk::DescriptorType::eStorageBuffer, 5, Stage::eCompute);
+  postSetLayout =
+      makeSetLayout(device, vk::DescriptorType::eCombinedImageSampler, 3, Stage::eFragment);
+  normalsLayout =
+      makePipelineLayout(device, &normalsSetLayout, Stage::eCompute, sizeof(shader::NormalsPush));
+  meshLayout = makePipelineLayout(device, nullptr, Stage::eVertex | Stage::eFragment,
+                                  sizeof(shader::MeshPush));
+  postLayout =
+      makePipelineLayout(device, &postSetLayout, Stage::eFragment, sizeof(shader::PostPush));
+
+  scenePass = makeScenePass(device, options.samples);
+  aoPass = makeSinglePass(device, kAoFormat, vk::ImageLayout::eShaderReadOnlyOptimal, false);
+  finalPass = makeSinglePass(device, options.outputFormat, options.outputLayout, true);
+
+  {
+    const auto module = makeModule(device, kNormalsComp);
+    const vk::ComputePipelineCreateInfo info(
+        {}, vk::PipelineShaderStageCreateInfo({}, Stage::eCompute, *module, "main"),
+        *normalsLayout);
+    normalsPipeline = vk::raii::Pipeline(device, nullptr, info);
+  }
+
+  // Positions, normals (#V × 3 float each) and flags (#V uint32), each in its own buffer.
+  const std::array meshBindings{vk::VertexInputBindingDescription(0, 3 * sizeof(float)),
+                                vk::VertexInputBindingDescription(1, 3 * sizeof(float)),
+                                vk::VertexInputBindingDescription(2, sizeof(std::uint32_t))};
+  const std::array meshAttributes{
+      vk::VertexInputAttributeDescription(0, 0, vk::Format::eR32G32B32Sfloat, 0),
+      vk::VertexInputAttributeDescription(1, 1, vk::Format::eR32G32B32Sfloat, 0),
+      vk::VertexInputAttributeDescription(2, 2, vk::Format::eR32Uint, 0)};
+  const std::array meshBlends{opaque()};
+  meshPipeline = makeGraphics(device, {.vert = kMeshVert,
+                                       .frag = kMeshFrag,
+                                       .bindings = meshBindings,
+                                       .attributes = meshAttributes,
+                                       .samples = options.samples,
+                                       .depthTest = true,
+                                       .depthWrite = true,
+                                       .blends = meshBlends,
+                                       .layout = *meshLayout,
+                                       .renderPass = *scenePass});
+
+  // The wireframe blends over the colour; premultiplied alpha keeps the coverage right. It
+  // writes no depth, so the AO sees only the surface. Drawn twice: faint everywhere, then
+  // stronger where it is not hidden by the surface.
+  const std::array wireBindings{meshBindings[0]};
+  const std::array wireAttributes{meshAttributes[0]};
+  const std::array wireBlends{vk::PipelineColorBlendAttachmentState(
+      true, vk::BlendFactor::eSrcAlpha, vk::BlendFactor::eOneMinusSrcAlpha, vk::BlendOp::eAdd,
+      vk::BlendFactor::eOne, vk::BlendFactor::eOneMinusSrcAlpha, vk::BlendOp::eAdd, kRgba)};
+  GraphicsDesc wire{.vert = kWireVert,
+                    .frag = kWireFrag,
+                    .bindings = wireBindings,
+                    .attributes = wireAttributes,
+                    .topology = vk::PrimitiveTopology::eLineList,
+                    .samples = options.samples,
+                    .depthTest = false,
+                    .depthWrite = false,
+                    .blends = wireBlends,
+                    .layout = *meshLayout,
+                    .renderPass = *scenePass};
+  wireHiddenPipeline = makeGraphics(device, wire);
+  wire.depthTest = true;
+  wirePipeline = makeGraphics(device, wire);
+
+  const std::array postBlend{opaque()};
+  GraphicsDesc post;
+  post.vert = kFullscreenVert;
+  post.blends = postBlend;
+  post.layout = *postLayout;
+  post.renderPass = *aoPass;
+  post.frag = kSsaoFrag;
+  ssaoPipeline = makeGraphics(device, post);
+  post.frag = kBlurFrag;
+  blurPipeline = makeGraphics(device, post);
+  post.frag = kCompositeFrag;
+  post.renderPass = *finalPass;
+  compositePipeline = makeGraphics(device, post);
+
+  timers.reserve(options.framesInFlight);
+  for (std::uint32_t i = 0; i < options.framesInFlight; ++i)
+    timers.emplace_back(context, kTimestampCount);
+}
+
+}  // namespace engine::render

@@ -1,0 +1,64 @@
+// Bindings, push-constant blocks and workgroup sizes shared by the renderer's GLSL and C++.
+// Only mat4 / vec4 / uvec4 members, so both languages lay the structs out the same way.
+#ifndef ARAP_RENDER_SHARED_H
+#define ARAP_RENDER_SHARED_H
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace engine::render::shader {
+using uint = std::uint32_t;
+using mat4 = glm::mat4;
+using vec4 = glm::vec4;
+using uvec4 = glm::uvec4;
+#define ARAP_CONST(type, name, value) inline constexpr type name = value
+#else
+#define ARAP_CONST(type, name, value) const type name = value
+#endif
+
+// Per-vertex flags (one uint per vertex): what the vertex is in the current edit.
+ARAP_CONST(uint, kFlagFree, 0u);
+ARAP_CONST(uint, kFlagFixed, 1u);
+ARAP_CONST(uint, kFlagHandle, 2u);
+ARAP_CONST(uint, kFlagRegion, 3u);  // inside the region of interest (editor)
+
+// Vertex normals (normals.comp): positions and normals are #V × 3 floats, tightly packed;
+// the vertex → incident-face lists are CSR (offsets[#V + 1], faces[]).
+ARAP_CONST(uint, kNormalsGroupSize, 64u);
+ARAP_CONST(uint, kNormalsPositions, 0u);
+ARAP_CONST(uint, kNormalsTriangles, 1u);
+ARAP_CONST(uint, kNormalsFaceOffsets, 2u);
+ARAP_CONST(uint, kNormalsFaces, 3u);
+ARAP_CONST(uint, kNormalsOut, 4u);
+
+// Post passes (SSAO, blur, composite): one set layout with three combined image samplers.
+ARAP_CONST(uint, kPostInput0, 0u);  // SSAO: unused; blur: AO in; composite: scene colour
+ARAP_CONST(uint, kPostInput1, 1u);  // composite: blurred AO
+ARAP_CONST(uint, kPostDepth, 2u);   // the depth buffer's sample 0, resolved (1: background)
+
+struct NormalsPush {
+  uvec4 counts;  // x: #V
+};
+
+// Mesh pass. Clip space from view space: (p00 x, p11 y, p22 z + p32, −z), proj = (p00, p11,
+// p22, p32); the y flip is in p11. A depth-buffer value d is at view distance p32 / (d + p22).
+struct MeshPush {
+  mat4 view;
+  vec4 proj;
+  vec4 wireColor;  // rest-pose wireframe: linear rgb, alpha
+};
+
+struct PostPush {
+  vec4 proj;              // as in MeshPush
+  vec4 extent;            // full width, height, AO width, height (pixels)
+  vec4 ao;                // radius, bias (view units), strength, enabled (0/1)
+  vec4 backgroundTop;     // linear rgb
+  vec4 backgroundBottom;  // linear rgb
+  uvec4 mode;  // x: blur axis (0 horizontal, 1 vertical); y: encode sRGB; z: show the AO alone
+};
+
+#ifdef __cplusplus
+}  // namespace engine::render::shader
+#endif
+#undef ARAP_CONST
+#endif

@@ -1,0 +1,184 @@
+// Frames rendered by lavapipe (or whatever device Vulkan offers) with validation on.
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "arap/deformer.hpp"
+#include "arap/local_step.hpp"
+#include "arap/mesh_io.hpp"
+#include "arap/scenario.hpp"
+#include "arap/test_support.hpp"
+#include "engine/gpu/context.hpp"
+#include "engine/render/offscreen.hpp"
+#include "engine/render/render_mesh.hpp"
+#include "engine/render/renderer.hpp"
+#include "image_compare.hpp"
+
+namespace engine::render {
+namespace {
+
+constexpr std::uint32_t kGoldenWidth = 200;
+constexpr std::uint32_t kGoldenHeight = 125;
+
+class RenderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    gpu::ContextOptions options;
+    options.validation = true;
+    auto created = gpu::Context::create(options);
+    if (!created) GTEST_SKIP() << "no Vulkan device: " << created.error().message;
+    context_ = std::move(created.value());
+  }
+  void TearDown() override {
+    if (context_) {
+      EXPECT_EQ(context_->validationMessages(), 0u);
+    }
+  }
+  std::unique_ptr<gpu::Context> context_;
+};
+
+struct Deformed {
+  arap::Mesh rest;
+  arap::Positions pose;
+  std::vector<VertexFlag> flags;
+};
+
+/// A shared scenario deformed on the CPU with a few iterations.
+Deformed deformScenario(const std::string& name, int iterations) {
+  const auto path = test::sharedDir() / "scenarios" / (name + ".json");
+  auto scenario = arap::loadScenario(path);
+  EXPECT_TRUE(scenario.ok());
+  auto meshPath = arap::resolveMeshPath(*scenario, path, {});
+  EXPECT_TRUE(meshPath.ok());
+  auto mesh = arap::readMesh(*meshPath);
+  EXPECT_TRUE(mesh.ok());
+  const arap::ArapModel model = arap::buildModel(*mesh, scenario->weights, scenario->energy);
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Deformer deformer(model, *local);
+  EXPECT_TRUE(deformer.setConstraints(scenario->constraints).ok());
+  deformer.run(iterations, 0);
+  Deformed d{*mesh, deformer.positions(), std::vector<VertexFlag>(mesh->vertexCount())};
+  for (auto v : scenario->constraints.fixed) d.flags[v] = VertexFlag::Fixed;
+  for (const auto& h : scenario->constraints.handles)
+    for (auto v : h.vertices) d.flags[v] = VertexFlag::Handle;
+  return d;
+}
+
+FrameSettings homeSettings(const Deformed& d, std::uint32_t w, std::uint32_t h) {
+  Bounds b = boundsOf(d.rest.positions);
+  b.extend(boundsOf(d.pose));
+  FrameSettings s;
+  s.camera = homeView(b, w, h);
+  return s;
+}
+
+RgbaImage renderDeformed(const gpu::Context& context, const Deformed& d,
+                         const FrameSettings& settings) {
+  Renderer renderer(context);
+  RenderMesh mesh(renderer, d.rest);
+  mesh.setPositions(d.pose);
+  mesh.setFlags(d.flags);
+  OffscreenTarget target(renderer, settings.camera.width, settings.camera.height);
+  return renderToImage(renderer, mesh, settings, target);
+}
+
+const std::uint8_t* pixelAt(const RgbaImage& image, const glm::dvec3& p) {
+  const auto x = std::uint32_t(p.x);
+  const auto y = std::uint32_t(p.y);
+  return &image.pixels[(std::size_t(y) * image.width + x) * 4];
+}
+
+TEST_F(RenderTest, GoldenSquareBend) {
+  ARAP_REQUIRE_SHARED();
+  const Deformed d = deformScenario("square_21_bend", 10);
+  const FrameSettings settings = homeSettings(d, kGoldenWidth, kGoldenHeight);
+  const RgbaImage image = renderDeformed(*context_, d, settings);
+  const std::string problem = test::checkGolden("square_21_bend", image, 1.5, 24);
+  EXPECT_TRUE(problem.empty()) << problem;
+
+  // A fixed vertex (row y = 0, middle) shows blue, a handle vertex (top row) orange.
+  const auto fixed = pixelAt(image, settings.camera.project(glm::dvec3(
+                                        d.pose(10, 0), d.pose(10, 1) + 0.01, d.pose(10, 2))));
+  EXPECT_GT(fixed[2], fixed[0] + 40) << "fixed vertex not blue";
+  const auto handle = pixelAt(image, settings.camera.project(glm::dvec3(
+                                         d.pose(430, 0), d.pose(430, 1) - 0.01, d.pose(430, 2))));
+  EXPECT_GT(handle[0], handle[2] + 60) << "handle vertex not orange";
+}
+
+TEST_F(RenderTest, GoldenBarBendWithRestOverlay) {
+  ARAP_REQUIRE_SHARED();
+  const Deformed d = deformScenario("bar1_bend", 10);
+  FrameSettings settings = homeSettings(d, kGoldenWidth, kGoldenHeight);
+  settings.showRest = true;
+  const RgbaImage image = renderDeformed(*context_, d, settings);
+  const std::string problem = test::checkGolden("bar1_bend", image, 1.5, 24);
+  EXPECT_TRUE(problem.empty()) << problem;
+}
+
+TEST_F(RenderTest, BackgroundAroundAndMeshInTheMiddle) {
+  ARAP_REQUIRE_SHARED();
+  auto mesh = arap::readMesh(test::sharedDir() / "meshes" / "bar1.obj");
+  ASSERT_TRUE(mesh.ok());
+  Deformed d{*mesh, mesh->positions, std::vector<VertexFlag>(mesh->vertexCount())};
+  const FrameSettings settings = homeSettings(d, 96, 64);
+  const RgbaImage image = renderDeformed(*context_, d, settings);
+  ASSERT_EQ(image.width, 96u);
+  ASSERT_EQ(image.height, 64u);
+  const auto corner = &image.pixels[0];
+  const auto centre = &image.pixels[(32 * 96 + 48) * 4];
+  EXPECT_EQ(corner[3], 255);
+  EXPECT_GT(int(centre[0]) + centre[1] + centre[2], int(corner[0]) + corner[1] + corner[2] + 60);
+}
+
+TEST_F(RenderTest, FramesOfEverySortAreValidationClean) {
+  ARAP_REQUIRE_SHARED();
+  const Deformed d = deformScenario("square_21_bend", 2);
+  Renderer renderer(*context_);
+  RenderMesh mesh(renderer, d.rest);
+  mesh.setPositions(d.pose);
+  mesh.setFlags(d.flags);
+  for (auto [w, h] : {std::pair{64u, 48u}, std::pair{33u, 65u}}) {
+    OffscreenTarget target(renderer, w, h);
+    FrameSettings settings = homeSettings(d, w, h);
+    for (int variant = 0; variant < 4; ++variant) {
+      settings.ssao = variant != 1;
+      settings.showRest = variant == 2;
+      settings.showAoOnly = variant == 3;
+      const RgbaImage image = renderToImage(renderer, mesh, settings, target);
+      EXPECT_EQ(image.pixels.size(), std::size_t(w) * h * 4);
+    }
+    // Drawing from an external positions buffer (as the GPU local step's is drawn).
+    gpu::Buffer external(
+        *context_, 12 * vk::DeviceSize(d.rest.vertexCount()),
+        vk::BufferUsageFlagBits::eVertexBuffer | vk::BufferUsageFlagBits::eStorageBuffer,
+        gpu::MemoryIntent::DeviceLocal);
+    std::vector<float> rest;
+    for (Eigen::Index i = 0; i < d.rest.positions.size(); ++i)
+      rest.push_back(float(d.rest.positions.data()[i]));
+    external.upload(*context_, std::span<const float>(rest));
+    mesh.usePositionsBuffer(external.handle());
+    (void)renderToImage(renderer, mesh, settings, target);
+    mesh.usePositionsBuffer({});
+  }
+  const PassTimes& t = renderer.lastPassTimes();
+  EXPECT_GT(t.scene, 0.0);
+  EXPECT_GE(t.ssao, 0.0);
+  EXPECT_GT(t.total(), 0.0);
+}
+
+TEST(Png, RoundTrip) {
+  test::TempDir dir;
+  RgbaImage image{3, 2, {}};
+  for (int i = 0; i < 24; ++i) image.pixels.push_back(std::uint8_t(i * 10));
+  ASSERT_TRUE(writePng(dir / "x.png", image).ok());
+  auto back = readPng(dir / "x.png");
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->width, 3u);
+  EXPECT_EQ(back->height, 2u);
+  EXPECT_EQ(back->pixels, image.pixels);
+  EXPECT_FALSE(readPng(dir / "missing.png").ok());
+}
+
+}  // namespace
+}  // namespace engine::render
