@@ -1,4 +1,4 @@
-add_executable(arap cli_main.cpp backend.cpp deform_job.cpp cmd_deform.cpp cmd_bench.cpp)
+add_executable(arap cli_main.cpp backend.cpp deform_job.cpp cmd_deform.cpp cmd_bench.cpp cmd_example.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_check.cpp)
   target_sources(arap PRIVATE cmd_check.cpp)
   target_compile_definitions(arap PRIVATE ARAP_WITH_CHECK=1)

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   app::registerCheck(cli, runner);
 #endif
   app::registerBench(cli, runner);
+  app::registerExample(cli, runner);
 #ifdef ARAP_WITH_RENDER
   app::registerRender(cli, runner);
 #endif

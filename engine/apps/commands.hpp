@@ -15,6 +15,7 @@ struct CommandRunner {
 void registerDeform(CLI::App& app, CommandRunner& runner);
 void registerCheck(CLI::App& app, CommandRunner& runner);
 void registerBench(CLI::App& app, CommandRunner& runner);
+void registerExample(CLI::App& app, CommandRunner& runner);
 void registerRender(CLI::App& app, CommandRunner& runner);  // only in Vulkan builds
 void registerEdit(CLI::App& app, CommandRunner& runner);    // only in editor builds
 

@@ -110,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"bad_backend", "", "--backend quantum", "unknown backend"},
         BadRun{"bad_option", "", "--frobnicate", "frobnicate"},
         BadRun{"bad_iterations", "", "--iterations -2", "iterations"}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& param) { return param.param.name; });
 
 TEST(CliDeform, MissingScenarioFile) {
   auto r = test::runCli("deform /nonexistent/s.json");

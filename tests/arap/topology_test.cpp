@@ -24,7 +24,9 @@ TEST(Topology, OneRingsAreSortedAndSymmetric) {
   EXPECT_EQ(t.degree(2), 3u);
   for (std::uint32_t i = 0; i < 7; ++i)
     for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e) {
-      if (e + 1 < t.offsets[i + 1]) EXPECT_LT(t.neighbors[e], t.neighbors[e + 1]);
+      if (e + 1 < t.offsets[i + 1]) {
+        EXPECT_LT(t.neighbors[e], t.neighbors[e + 1]);
+      }
       EXPECT_EQ(t.neighbors[t.reverse[e]], i);
     }
   EXPECT_EQ(t.find(1, 3), UINT32_MAX);
