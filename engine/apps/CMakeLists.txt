@@ -1,8 +1,5 @@
-add_executable(arap cli_main.cpp backend.cpp deform_job.cpp cmd_deform.cpp cmd_bench.cpp cmd_example.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_check.cpp)
-  target_sources(arap PRIVATE cmd_check.cpp)
-  target_compile_definitions(arap PRIVATE ARAP_WITH_CHECK=1)
-endif()
+add_executable(arap cli_main.cpp backend.cpp deform_job.cpp cmd_deform.cpp cmd_check.cpp
+                    cmd_bench.cpp cmd_example.cpp)
 target_link_libraries(arap PRIVATE arap_core arap_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(TARGET arap_gpu AND EXISTS ${PROJECT_SOURCE_DIR}/engine/gpu/gpu_local_step.hpp)
   target_compile_definitions(arap PRIVATE ARAP_WITH_GPU=1)

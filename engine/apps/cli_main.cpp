@@ -24,9 +24,7 @@ int main(int argc, char** argv) {
   cli.require_subcommand(1);
   app::CommandRunner runner;
   app::registerDeform(cli, runner);
-#ifdef ARAP_WITH_CHECK
   app::registerCheck(cli, runner);
-#endif
   app::registerBench(cli, runner);
   app::registerExample(cli, runner);
 #ifdef ARAP_WITH_RENDER
