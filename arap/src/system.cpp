@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <mutex>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -17,6 +18,9 @@ namespace arap {
 namespace {
 
 using SparseMatrix = Eigen::SparseMatrix<double>;
+
+// Free vertices below which Auto takes CHOLMOD's simplicial factorization (see build()).
+constexpr Eigen::Index kSimplicialBelow = 40000;
 
 double msSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -145,17 +149,30 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
   };
 #ifdef ARAP_HAVE_CHOLMOD
   if (kind != SolverKind::Eigen) {
-    using Cholmod = Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>;
-    auto system = std::make_shared<FactoredSystem<Cholmod>>(std::move(freeVertices),
-                                                            std::move(mask), std::move(freeIndex),
-                                                            std::move(lfc), "cholmod-supernodal");
-    auto result = finish(system);
-    if (result.ok())
-      system->setFactorNonZeros(static_cast<std::size_t>(system->solver().cholmod().lnz));
-    return result;
+    // Measured on the bend benchmark (2 cores): below some 40k unknowns CHOLMOD's simplicial
+    // LLᵀ factors 3–5× faster than its supernodal one and solves faster too (supernodes of a
+    // surface Laplacian that small are too thin for BLAS to pay off); above, supernodal wins
+    // the factorization.
+    const bool simplicial = kind == SolverKind::CholmodSimplicial ||
+                            (kind == SolverKind::Auto && nf < kSimplicialBelow);
+    auto build = [&](auto tag, const char* name) -> Result<std::shared_ptr<const System>> {
+      using Solver = typename decltype(tag)::type;
+      auto system = std::make_shared<FactoredSystem<Solver>>(
+          std::move(freeVertices), std::move(mask), std::move(freeIndex), std::move(lfc), name);
+      auto result = finish(system);
+      if (result.ok())
+        system->setFactorNonZeros(static_cast<std::size_t>(system->solver().cholmod().lnz));
+      return result;
+    };
+    if (simplicial)
+      return build(std::type_identity<Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower>>{},
+                   "cholmod-simplicial");
+    return build(std::type_identity<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>{},
+                 "cholmod-supernodal");
   }
 #else
-  if (kind == SolverKind::Cholmod) return makeError("this build has no CHOLMOD");
+  if (kind == SolverKind::Cholmod || kind == SolverKind::CholmodSimplicial)
+    return makeError("this build has no CHOLMOD");
   if (kind == SolverKind::Auto) logFallbackOnce();
 #endif
   using Ldlt = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower>;

@@ -190,18 +190,27 @@ TEST(System, RefusesWhenNothingIsFree) {
   EXPECT_NE(system.error().message.find("no free vertex"), std::string::npos);
 }
 
-TEST(System, EigenFallbackSolvesLikeCholmod) {
+TEST(System, EverySolverGivesTheSameResult) {
   const auto tube = arap::makeTube(16, 8);
   const auto bend = arap::makeBendScenario(tube);
   const auto model = arap::buildModel(tube, WeightType::Cotan, EnergyType::Spokes);
   auto local = arap::makeCpuLocalStep(model);
-  arap::Deformer a(model, *local), b(model, *local);
-  ASSERT_TRUE(a.setConstraints(bend.constraints, arap::SolverKind::Auto).ok());
-  ASSERT_TRUE(b.setConstraints(bend.constraints, arap::SolverKind::Eigen).ok());
-  EXPECT_EQ(b.system()->solverName(), "eigen-simplicial-ldlt");
-  a.run(10, 0);
-  b.run(10, 0);
-  EXPECT_LT(rmsOverDiagonal(a.positions(), b.positions()), 1e-10);
+  arap::Deformer reference(model, *local);
+  ASSERT_TRUE(reference.setConstraints(bend.constraints, arap::SolverKind::Eigen).ok());
+  EXPECT_EQ(reference.system()->solverName(), "eigen-simplicial-ldlt");
+  reference.run(10, 0);
+  for (auto kind :
+       {arap::SolverKind::Auto, arap::SolverKind::Cholmod, arap::SolverKind::CholmodSimplicial}) {
+    arap::Deformer d(model, *local);
+    auto set = d.setConstraints(bend.constraints, kind);
+    if (!set.ok()) {
+      EXPECT_NE(set.error().message.find("no CHOLMOD"), std::string::npos);
+      continue;
+    }
+    d.run(10, 0);
+    EXPECT_LT(rmsOverDiagonal(d.positions(), reference.positions()), 1e-10)
+        << d.system()->solverName();
+  }
 }
 
 TEST(Deformer, MovingTargetsDoesNotRefactor) {

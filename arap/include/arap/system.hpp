@@ -12,9 +12,10 @@
 
 namespace arap {
 
-/// Which sparse Cholesky to use. Auto takes CHOLMOD's supernodal LLᵀ when the build has it and
-/// falls back to Eigen's SimplicialLDLT otherwise (logged once).
-enum class SolverKind { Auto, Cholmod, Eigen };
+/// Which sparse Cholesky to use. Auto takes CHOLMOD when the build has it (simplicial LLᵀ for
+/// small systems, supernodal LLᵀ for large ones) and falls back to Eigen's SimplicialLDLT
+/// otherwise (logged once). Cholmod forces the supernodal factorization.
+enum class SolverKind { Auto, Cholmod, CholmodSimplicial, Eigen };
 
 class System {
  public:
