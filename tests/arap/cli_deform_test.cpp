@@ -112,6 +112,20 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"bad_iterations", "", "--iterations -2", "iterations"}),
     [](const auto& param) { return param.param.name; });
 
+TEST(CliDeform, GpuBackendWithoutADeviceIsBadInputAndAutoFallsBack) {
+  TubeCase c;
+  const std::string noDevice = "ARAP_VULKAN_DEVICE=no-such-device-anywhere";
+  auto gpu = test::runCli(
+      "deform " + c.q(c.scenario) + " --backend gpu -o " + c.q(c.dir / "gpu.obj"), noDevice);
+  EXPECT_EQ(gpu.status, 2) << gpu.err;
+  EXPECT_NE(gpu.err.find("error: "), std::string::npos) << gpu.err;
+  EXPECT_FALSE(std::filesystem::exists(c.dir / "gpu.obj"));
+  auto fallback = test::runCli(
+      "deform " + c.q(c.scenario) + " --backend auto --report " + c.q(c.dir / "r.json"), noDevice);
+  ASSERT_EQ(fallback.status, 0) << fallback.err;
+  EXPECT_EQ(nlohmann::json::parse(test::readText(c.dir / "r.json"))["backend"], "cpu");
+}
+
 TEST(CliDeform, MissingScenarioFile) {
   auto r = test::runCli("deform /nonexistent/s.json");
   EXPECT_EQ(r.status, 2);

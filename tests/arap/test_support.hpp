@@ -14,8 +14,12 @@
 
 namespace test {
 
-inline std::filesystem::path sharedDir() { return ARAP_SHARED_DIR; }
-inline bool haveShared() { return std::filesystem::exists(sharedDir() / "meshes"); }
+inline std::filesystem::path sharedDir() {
+  return ARAP_SHARED_DIR;
+}
+inline bool haveShared() {
+  return std::filesystem::exists(sharedDir() / "meshes");
+}
 
 #define ARAP_REQUIRE_SHARED()                                       \
   do {                                                              \
@@ -28,7 +32,8 @@ class TempDir {
   TempDir() {
     auto base = std::filesystem::temp_directory_path();
     for (;;) {
-      path_ = base / ("arap-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter()++));
+      path_ =
+          base / ("arap-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter()++));
       if (std::filesystem::create_directory(path_)) break;
     }
   }
@@ -65,13 +70,14 @@ struct CliResult {
   std::string err;
 };
 
-/// Runs the `arap` tool with `args` (already shell-quoted where needed).
-inline CliResult runCli(const std::string& args) {
+/// Runs the `arap` tool with `args` (already shell-quoted where needed), with `env`
+/// ("NAME=value ...") added to its environment.
+inline CliResult runCli(const std::string& args, const std::string& env = "") {
   TempDir dir;
   auto outPath = dir / "stdout";
   auto errPath = dir / "stderr";
-  std::string cmd = std::string("'") + ARAP_CLI + "' " + args + " >'" + outPath.string() +
-                    "' 2>'" + errPath.string() + "' </dev/null";
+  std::string cmd = (env.empty() ? "" : "env " + env + " ") + "'" + ARAP_CLI + "' " + args + " >'" +
+                    outPath.string() + "' 2>'" + errPath.string() + "' </dev/null";
   int raw = std::system(cmd.c_str());
   CliResult r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
