@@ -9,9 +9,9 @@ layout(push_constant) uniform Push { PostPush pc; };
 
 layout(location = 0) out vec2 outAo;
 
-const int kRadius = 5;
-// exp(−k² / (2 · 2.5²)) for k = 0 … 5.
-const float kGauss[kRadius + 1] = float[](1.0, 0.923, 0.726, 0.487, 0.278, 0.135);
+const int kRadius = 4;
+// exp(−k² / (2 · 2²)) for k = 0 … 4.
+const float kGauss[kRadius + 1] = float[](1.0, 0.882, 0.607, 0.325, 0.135);
 const float kDepthTolerance = 0.02;  // fraction of the centre's depth
 
 void main() {

@@ -24,7 +24,13 @@ void main() {
   vec3 fill = normalize(kFillDir);
   vec3 ambient = mix(kGround, kSky, 0.5 + 0.5 * n.y);
   vec3 diffuse = ambient + kKeyColor * max(dot(n, key), 0.0) + kFillColor * max(dot(n, fill), 0.0);
-  float spec = pow(max(dot(n, normalize(key + v)), 0.0), 40.0);
+  // Blinn-Phong with exponent 32 by squaring (pow is slow on a CPU rasteriser).
+  float spec = max(dot(n, normalize(key + v)), 0.0);
+  spec *= spec;
+  spec *= spec;
+  spec *= spec;
+  spec *= spec;
+  spec *= spec;
   vec3 color = vAlbedo * diffuse + 0.16 * kKeyColor * spec;
   outColor = vec4(color, 1.0);
 }

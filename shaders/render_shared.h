@@ -34,7 +34,7 @@ ARAP_CONST(uint, kNormalsOut, 4u);
 // Post passes (SSAO, blur, composite): one set layout with three combined image samplers.
 ARAP_CONST(uint, kPostInput0, 0u);  // SSAO: unused; blur: AO in; composite: scene colour
 ARAP_CONST(uint, kPostInput1, 1u);  // composite: blurred AO
-ARAP_CONST(uint, kPostDepth, 2u);   // the depth buffer's sample 0, resolved (1: background)
+ARAP_CONST(uint, kPostDepth, 2u);   // the multisampled depth buffer (1: background)
 
 struct NormalsPush {
   uvec4 counts;  // x: #V

@@ -1,12 +1,12 @@
 #version 450
 // Screen-space ambient occlusion (normal-oriented hemisphere, after Crytek's SSAO as refined by
 // Bavoil & Sainz, "Screen Space Ambient Occlusion", 2008), at the AO target's resolution.
-// Positions come from the resolved depth buffer (sample 0, so silhouettes do not mix depths),
-// normals from its neighbours. The per-pixel rotation is interleaved gradient noise (Jimenez
+// Positions come from sample 0 of the multisampled depth buffer (so silhouettes do not mix
+// depths), normals from its neighbours. The per-pixel rotation is interleaved gradient noise (Jimenez
 // 2014); blur.frag removes the resulting noise.
 #include "render_shared.h"
 
-layout(set = 0, binding = kPostDepth) uniform sampler2D depthTex;
+layout(set = 0, binding = kPostDepth) uniform sampler2DMS depthTex;
 layout(push_constant) uniform Push { PostPush pc; };
 
 layout(location = 0) out vec2 outAo;  // occlusion factor (1: open), view distance (0: none)

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <vector>
 
+#include <sys/resource.h>
 #include <nlohmann/json.hpp>
 
 #include "arap/mesh_io.hpp"
@@ -56,6 +57,14 @@ std::vector<engine::render::VertexFlag> constraintFlags(const arap::Constraints&
   return flags;
 }
 
+/// CPU time of the whole process (lavapipe's rasteriser threads included), milliseconds.
+double processCpuMs() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const auto ms = [](const timeval& t) { return t.tv_sec * 1e3 + t.tv_usec * 1e-3; };
+  return ms(usage.ru_utime) + ms(usage.ru_stime);
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -69,6 +78,7 @@ void printTimings(engine::render::Renderer& renderer, const engine::render::Rend
                   const std::filesystem::path& input) {
   using Clock = std::chrono::steady_clock;
   std::vector<double> wall, normals, scene, ssao, blur, composite, total;
+  const double cpuStart = processCpuMs();
   for (int i = 0; i < frames; ++i) {
     const auto start = Clock::now();
     renderer.context().submitAndWait([&](const vk::raii::CommandBuffer& cmd) {
@@ -83,24 +93,28 @@ void printTimings(engine::render::Renderer& renderer, const engine::render::Rend
     composite.push_back(t.composite);
     total.push_back(t.total());
   }
-  const nlohmann::json doc = {{"input", input.string()},
-                              {"device", renderer.context().deviceName()},
-                              {"vertices", mesh.vertexCount()},
-                              {"triangles", mesh.triangleCount()},
-                              {"width", settings.camera.width},
-                              {"height", settings.camera.height},
-                              {"samples", int(renderer.options().samples)},
-                              {"ssao", settings.ssao},
-                              {"frames", frames},
-                              {"gpu_ms_median",
-                               {{"normals", median(normals)},
-                                {"scene", median(scene)},
-                                {"ssao", median(ssao)},
-                                {"blur", median(blur)},
-                                {"composite", median(composite)},
-                                {"total", median(total)}}},
-                              {"wall_ms_median", median(wall)},
-                              {"wall_ms_min", *std::min_element(wall.begin(), wall.end())}};
+  const double cpuPerFrame = (processCpuMs() - cpuStart) / frames;
+  const nlohmann::json doc = {
+      {"input", input.string()},
+      {"device", renderer.context().deviceName()},
+      {"vertices", mesh.vertexCount()},
+      {"triangles", mesh.triangleCount()},
+      {"width", settings.camera.width},
+      {"height", settings.camera.height},
+      {"samples", int(renderer.options().samples)},
+      {"ssao", settings.ssao},
+      {"frames", frames},
+      {"gpu_ms_median",
+       {{"normals", median(normals)},
+        {"scene", median(scene)},
+        {"ssao", median(ssao)},
+        {"blur", median(blur)},
+        {"composite", median(composite)},
+        {"total", median(total)}}},
+      {"wall_ms_median", median(wall)},
+      {"wall_ms_min", *std::min_element(wall.begin(), wall.end())},
+      // Load-independent: on a quiet machine the wall time is about this over the cores used.
+      {"cpu_ms_per_frame", cpuPerFrame}};
   std::cout << doc.dump(2) << '\n';
 }
 

@@ -31,12 +31,11 @@ struct FrameTargets {
   vk::Extent2D extent;
   vk::Extent2D aoExtent;  // half resolution, rounded up
   Image colorMs;          // multisampled scene colour, resolved into colorResolved
-  Image depthMs;          // its sample 0 resolved into depthResolved
+  Image depthMs;          // multisampled depth; the SSAO pass reads its sample 0
   Image colorResolved;
-  Image depthResolved;  // read by the post passes
-  Image aoA;            // SSAO output, then the vertical blur's
-  Image aoB;            // horizontal blur's
-  bool fresh = true;    // AO images still in the undefined layout
+  Image aoA;          // SSAO output, then the vertical blur's
+  Image aoB;          // horizontal blur's
+  bool fresh = true;  // AO images still in the undefined layout
   vk::raii::Framebuffer sceneFramebuffer = nullptr;
   vk::raii::Framebuffer ssaoFramebuffer = nullptr;   // into aoA
   vk::raii::Framebuffer blurHFramebuffer = nullptr;  // into aoB
@@ -56,7 +55,8 @@ struct Renderer::Impl {
   RendererOptions options;
   bool encodeSrgb = false;  // the output format is UNORM: the composite shader encodes
 
-  vk::raii::Sampler sampler = nullptr;  // nearest, clamped: the post passes use texelFetch
+  vk::raii::Sampler sampler = nullptr;        // nearest, clamped: for texelFetch
+  vk::raii::Sampler linearSampler = nullptr;  // the composite's AO upsampling
   vk::raii::DescriptorSetLayout normalsSetLayout = nullptr;
   vk::raii::DescriptorSetLayout postSetLayout = nullptr;
   vk::raii::PipelineLayout normalsLayout = nullptr;
@@ -66,7 +66,9 @@ struct Renderer::Impl {
   vk::raii::RenderPass aoPass = nullptr;
   vk::raii::RenderPass finalPass = nullptr;
   vk::raii::Pipeline normalsPipeline = nullptr;
-  vk::raii::Pipeline meshPipeline = nullptr;
+  vk::raii::Pipeline meshPipeline = nullptr;        // two-sided, for open surfaces
+  vk::raii::Pipeline closedMeshPipeline = nullptr;  // back faces culled
+  vk::raii::Pipeline inwardMeshPipeline = nullptr;  // front faces culled (inward orientation)
   vk::raii::Pipeline wireHiddenPipeline = nullptr;  // no depth test: the faint part
   vk::raii::Pipeline wirePipeline = nullptr;        // depth-tested: the visible part
   vk::raii::Pipeline ssaoPipeline = nullptr;
@@ -89,6 +91,10 @@ struct RenderMesh::Impl {
   std::uint32_t vertexCount = 0;
   std::uint32_t triangleCount = 0;
   std::uint32_t edgeCount = 0;
+  // Every edge has two faces: the faces turned away can be culled. Which side that is depends
+  // on the orientation: inward when the enclosed volume comes out negative.
+  bool closed = false;
+  bool inward = false;
   Bounds restBounds;
 
   gpu::Buffer triangles;      // #F × 3 uint32: index buffer and normals input

@@ -1,5 +1,7 @@
 #include "engine/render/render_mesh.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <array>
 #include <cassert>
@@ -90,7 +92,24 @@ RenderMesh::Impl::Impl(const Renderer& r, const arap::Mesh& rest)
       keys.push_back(std::min(a, b) << 32 | std::max(a, b));
     }
   std::sort(keys.begin(), keys.end());
+  closed = !keys.empty();
+  for (std::size_t i = 0; i < keys.size() && closed;) {
+    std::size_t j = i;
+    while (j < keys.size() && keys[j] == keys[i]) ++j;
+    closed = j - i == 2;
+    i = j;
+  }
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  if (closed) {
+    double volume = 0;  // six times the signed volume, Σ a · (b × c)
+    for (Eigen::Index f = 0; f < rest.triangles.rows(); ++f) {
+      const Eigen::Vector3d a = rest.positions.row(rest.triangles(f, 0));
+      const Eigen::Vector3d b = rest.positions.row(rest.triangles(f, 1));
+      const Eigen::Vector3d c = rest.positions.row(rest.triangles(f, 2));
+      volume += a.dot(b.cross(c));
+    }
+    inward = volume < 0;
+  }
   std::vector<std::uint32_t> pairs;
   pairs.reserve(keys.size() * 2);
   for (std::uint64_t key : keys) {

@@ -40,19 +40,14 @@ FrameTargets::FrameTargets(const Renderer::Impl& r, vk::Extent2D size)
       colorMs(r.context,
               {size, kSceneColorFormat, Usage::eColorAttachment | Usage::eTransientAttachment,
                r.options.samples}),
-      depthMs(r.context,
-              {size, kDepthFormat, Usage::eDepthStencilAttachment | Usage::eTransientAttachment,
-               r.options.samples, vk::ImageAspectFlagBits::eDepth}),
+      depthMs(r.context, {size, kDepthFormat, Usage::eDepthStencilAttachment | Usage::eSampled,
+                          r.options.samples, vk::ImageAspectFlagBits::eDepth}),
       colorResolved(r.context,
                     {size, kSceneColorFormat, Usage::eColorAttachment | Usage::eSampled}),
-      depthResolved(r.context,
-                    {size, kDepthFormat, Usage::eDepthStencilAttachment | Usage::eSampled,
-                     vk::SampleCountFlagBits::e1, vk::ImageAspectFlagBits::eDepth}),
       aoA(r.context, {aoExtent, kAoFormat, Usage::eColorAttachment | Usage::eSampled}),
       aoB(r.context, {aoExtent, kAoFormat, Usage::eColorAttachment | Usage::eSampled}) {
   const auto& device = r.context.device();
-  const std::array sceneViews{colorMs.view(), depthMs.view(), colorResolved.view(),
-                              depthResolved.view()};
+  const std::array sceneViews{colorMs.view(), depthMs.view(), colorResolved.view()};
   sceneFramebuffer = makeFramebuffer(device, *r.scenePass, sceneViews, extent);
   const std::array a{aoA.view()};
   const std::array b{aoB.view()};
@@ -76,8 +71,8 @@ FrameTargets::FrameTargets(const Renderer::Impl& r, vk::Extent2D size)
   const auto write = [&](const vk::raii::DescriptorSet& set, vk::ImageView in0, vk::ImageView in1) {
     const vk::ImageLayout layout = vk::ImageLayout::eShaderReadOnlyOptimal;
     const std::array infos{vk::DescriptorImageInfo(*r.sampler, in0, layout),
-                           vk::DescriptorImageInfo(*r.sampler, in1, layout),
-                           vk::DescriptorImageInfo(*r.sampler, depthResolved.view(), layout)};
+                           vk::DescriptorImageInfo(*r.linearSampler, in1, layout),
+                           vk::DescriptorImageInfo(*r.sampler, depthMs.view(), layout)};
     std::array<vk::WriteDescriptorSet, 3> writes;
     for (std::uint32_t i = 0; i < 3; ++i)
       writes[i] =
@@ -185,7 +180,10 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     setViewport(extent);
     shader::MeshPush push{glm::mat4(camera.view()), proj, kWireColor};
     const auto stages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *r.meshPipeline);
+    const vk::Pipeline meshPipeline = !m.closed  ? *r.meshPipeline
+                                      : m.inward ? *r.inwardMeshPipeline
+                                                 : *r.closedMeshPipeline;
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, meshPipeline);
     cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
     const std::array buffers{m.drawPositions, m.normals.handle(), m.flags.handle()};
     const std::array<vk::DeviceSize, 3> offsets{0, 0, 0};

@@ -79,8 +79,8 @@ vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device,
   return {device, info};
 }
 
-// Scene pass: 0 multisampled colour, 1 multisampled depth, 2 resolved colour, 3 depth sample 0
-// (a core 1.2 depth resolve, hence the RenderPass2 form).
+// Scene pass: 0 multisampled colour, 1 multisampled depth (kept for the SSAO pass), 2 resolved
+// colour.
 vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
                                    vk::SampleCountFlagBits samples) {
   using L = vk::ImageLayout;
@@ -88,29 +88,21 @@ vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
   using Store = vk::AttachmentStoreOp;
   const auto attachment = [](vk::Format format, vk::SampleCountFlagBits count, Load load,
                              Store store, L finalLayout) {
-    return vk::AttachmentDescription2({}, format, count, load, store, Load::eDontCare,
-                                      Store::eDontCare, L::eUndefined, finalLayout);
+    return vk::AttachmentDescription({}, format, count, load, store, Load::eDontCare,
+                                     Store::eDontCare, L::eUndefined, finalLayout);
   };
-  const auto one = vk::SampleCountFlagBits::e1;
   const std::array attachments{
       attachment(kSceneColorFormat, samples, Load::eClear, Store::eDontCare,
                  L::eColorAttachmentOptimal),
-      attachment(kDepthFormat, samples, Load::eClear, Store::eDontCare,
-                 L::eDepthStencilAttachmentOptimal),
-      attachment(kSceneColorFormat, one, Load::eDontCare, Store::eStore, L::eShaderReadOnlyOptimal),
-      attachment(kDepthFormat, one, Load::eDontCare, Store::eStore, L::eShaderReadOnlyOptimal),
+      attachment(kDepthFormat, samples, Load::eClear, Store::eStore, L::eShaderReadOnlyOptimal),
+      attachment(kSceneColorFormat, vk::SampleCountFlagBits::e1, Load::eDontCare, Store::eStore,
+                 L::eShaderReadOnlyOptimal),
   };
-  const auto color = vk::ImageAspectFlagBits::eColor;
-  const auto depthAspect = vk::ImageAspectFlagBits::eDepth;
-  const vk::AttachmentReference2 colorRef(0, L::eColorAttachmentOptimal, color);
-  const vk::AttachmentReference2 depthRef(1, L::eDepthStencilAttachmentOptimal, depthAspect);
-  const vk::AttachmentReference2 colorResolve(2, L::eColorAttachmentOptimal, color);
-  const vk::AttachmentReference2 depthResolve(3, L::eDepthStencilAttachmentOptimal, depthAspect);
-  const vk::SubpassDescriptionDepthStencilResolve resolveDepth(
-      vk::ResolveModeFlagBits::eSampleZero, vk::ResolveModeFlagBits::eSampleZero, &depthResolve);
-  vk::SubpassDescription2 subpass({}, vk::PipelineBindPoint::eGraphics, 0, {}, colorRef,
-                                  colorResolve, &depthRef);
-  subpass.setPNext(&resolveDepth);
+  const vk::AttachmentReference colorRef(0, L::eColorAttachmentOptimal);
+  const vk::AttachmentReference depthRef(1, L::eDepthStencilAttachmentOptimal);
+  const vk::AttachmentReference resolveRef(2, L::eColorAttachmentOptimal);
+  const vk::SubpassDescription subpass({}, vk::PipelineBindPoint::eGraphics, {}, colorRef,
+                                       resolveRef, &depthRef);
   using S = vk::PipelineStageFlagBits;
   using A = vk::AccessFlagBits;
   const vk::PipelineStageFlags writeStages =
@@ -118,14 +110,12 @@ vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
   const vk::AccessFlags writes = A::eColorAttachmentWrite | A::eDepthStencilAttachmentWrite;
   const std::array dependencies{
       // The previous frame's post passes read these images; its attachment writes came before.
-      vk::SubpassDependency2(VK_SUBPASS_EXTERNAL, 0, S::eFragmentShader | writeStages, writeStages,
-                             writes,
-                             writes | A::eDepthStencilAttachmentRead | A::eColorAttachmentRead),
-      // Resolves count as attachment writes (colour stage for both aspects).
-      vk::SubpassDependency2(0, VK_SUBPASS_EXTERNAL, writeStages, S::eFragmentShader, writes,
-                             A::eShaderRead),
+      vk::SubpassDependency(VK_SUBPASS_EXTERNAL, 0, S::eFragmentShader | writeStages, writeStages,
+                            writes, writes | A::eDepthStencilAttachmentRead),
+      vk::SubpassDependency(0, VK_SUBPASS_EXTERNAL, writeStages, S::eFragmentShader, writes,
+                            A::eShaderRead),
   };
-  return {device, vk::RenderPassCreateInfo2({}, attachments, subpass, dependencies)};
+  return {device, vk::RenderPassCreateInfo({}, attachments, subpass, dependencies)};
 }
 
 // One colour attachment, left in `finalLayout`; the AO passes and the final pass.
@@ -164,6 +154,7 @@ struct GraphicsDesc {
   vk::SampleCountFlagBits samples = vk::SampleCountFlagBits::e1;
   bool depthTest = false;
   bool depthWrite = false;
+  vk::CullModeFlags cull = vk::CullModeFlagBits::eNone;
   std::span<const vk::PipelineColorBlendAttachmentState> blends;
   vk::PipelineLayout layout;
   vk::RenderPass renderPass;
@@ -180,7 +171,9 @@ vk::raii::Pipeline makeGraphics(const vk::raii::Device& device, const GraphicsDe
   const vk::PipelineViewportStateCreateInfo viewport({}, 1, nullptr, 1, nullptr);
   vk::PipelineRasterizationStateCreateInfo raster;
   raster.setPolygonMode(vk::PolygonMode::eFill)
-      .setCullMode(vk::CullModeFlagBits::eNone)  // open surfaces show both sides
+      .setCullMode(d.cull)
+      // Counter-clockwise seen from outside stays so on screen: the projection flips y and so
+      // does the framebuffer.
       .setFrontFace(vk::FrontFace::eCounterClockwise)
       .setLineWidth(1.0f);
   const vk::PipelineMultisampleStateCreateInfo multisample({}, d.samples);
@@ -219,6 +212,14 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
                                           .setAddressModeV(vk::SamplerAddressMode::eClampToEdge)
                                           .setAddressModeW(vk::SamplerAddressMode::eClampToEdge)
                                           .setMaxLod(0.0f));
+  linearSampler =
+      vk::raii::Sampler(device, vk::SamplerCreateInfo{}
+                                    .setMagFilter(vk::Filter::eLinear)
+                                    .setMinFilter(vk::Filter::eLinear)
+                                    .setAddressModeU(vk::SamplerAddressMode::eClampToEdge)
+                                    .setAddressModeV(vk::SamplerAddressMode::eClampToEdge)
+                                    .setAddressModeW(vk::SamplerAddressMode::eClampToEdge)
+                                    .setMaxLod(0.0f));
 
   normalsSetLayout = makeSetLayout(device, vk::DescriptorType::eStorageBuffer, 5, Stage::eCompute);
   postSetLayout =
@@ -251,16 +252,22 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
       vk::VertexInputAttributeDescription(1, 1, vk::Format::eR32G32B32Sfloat, 0),
       vk::VertexInputAttributeDescription(2, 2, vk::Format::eR32Uint, 0)};
   const std::array meshBlends{opaque()};
-  meshPipeline = makeGraphics(device, {.vert = kMeshVert,
-                                       .frag = kMeshFrag,
-                                       .bindings = meshBindings,
-                                       .attributes = meshAttributes,
-                                       .samples = options.samples,
-                                       .depthTest = true,
-                                       .depthWrite = true,
-                                       .blends = meshBlends,
-                                       .layout = *meshLayout,
-                                       .renderPass = *scenePass});
+  GraphicsDesc meshDesc{.vert = kMeshVert,
+                        .frag = kMeshFrag,
+                        .bindings = meshBindings,
+                        .attributes = meshAttributes,
+                        .samples = options.samples,
+                        .depthTest = true,
+                        .depthWrite = true,
+                        .blends = meshBlends,
+                        .layout = *meshLayout,
+                        .renderPass = *scenePass};
+  meshPipeline = makeGraphics(device, meshDesc);
+  // Culling halves the triangles a CPU rasteriser sets up, its main cost on closed meshes.
+  meshDesc.cull = vk::CullModeFlagBits::eBack;
+  closedMeshPipeline = makeGraphics(device, meshDesc);
+  meshDesc.cull = vk::CullModeFlagBits::eFront;
+  inwardMeshPipeline = makeGraphics(device, meshDesc);
 
   // The wireframe blends over the colour; premultiplied alpha keeps the coverage right. It
   // writes no depth, so the AO sees only the surface. Drawn twice: faint everywhere, then
