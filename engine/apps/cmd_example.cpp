@@ -16,7 +16,7 @@ int runExample(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec) return badInput(dir.string() + ": cannot create the folder (" + ec.message() + ")");
   const arap::Mesh tube = arap::makeTube();
-  arap::Scenario bend = arap::makeBendScenario(tube, 0.1, 60.0);
+  arap::Scenario bend = arap::makeBendScenario(tube);
   bend.name = "tube_bend";
   bend.mesh = "tube.obj";
   bend.weights = arap::WeightType::CotanClamped;
@@ -32,7 +32,8 @@ int runExample(const std::filesystem::path& dir) {
 
 void registerExample(CLI::App& app, CommandRunner& runner) {
   auto dir = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("example", "Write the built-in tube mesh and a bend scenario for it");
+  CLI::App* cmd =
+      app.add_subcommand("example", "Write the built-in tube mesh and a bend scenario for it");
   cmd->add_option("dir", *dir, "folder to write tube.obj and tube_bend.json into")->required();
   cmd->callback([dir, &runner] { runner.run = [dir] { return runExample(*dir); }; });
 }
