@@ -1,0 +1,80 @@
+// `arap edit [MESH | SCENARIO.json]`: the interactive editor, or a scripted session with
+// --replay (events played through the same input handlers, then exit).
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "engine/ui/editor.hpp"
+
+namespace app {
+
+namespace {
+
+struct EditArgs {
+  std::string input;
+  std::string meshRoot;
+  std::string replay;
+  std::string record;
+  std::string profile;
+  std::string window;
+  std::string backend = "cpu";
+  int iterations = 4;
+  bool vsync = false;
+  bool validation = false;
+};
+
+/// "1280x800" → width, height; false on anything else.
+bool parseWindow(const std::string& text, std::uint32_t& width, std::uint32_t& height) {
+  unsigned w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || x != 'x') return false;
+  if (w == 0 || h == 0 || w > 8192 || h > 8192) return false;
+  width = w;
+  height = h;
+  return true;
+}
+
+int runEdit(const EditArgs& args) {
+  engine::ui::EditorOptions options;
+  options.input = args.input;
+  options.meshRoot = args.meshRoot;
+  options.replay = args.replay;
+  options.record = args.record;
+  options.profile = args.profile;
+  options.iterationsPerFrame = args.iterations;
+  options.vsync = args.vsync;
+  options.validation = args.validation;
+  if (args.backend != "cpu" && args.backend != "gpu" && args.backend != "auto")
+    return badInput("--backend must be cpu, gpu or auto");
+  options.backend = args.backend;
+  if (!args.window.empty()) {
+    if (!parseWindow(args.window, options.width, options.height))
+      return badInput("--window must be WIDTHxHEIGHT, e.g. 1280x800");
+    options.windowGiven = true;
+  }
+  auto result = engine::ui::runEditor(options);
+  if (!result) return badInput(result.error().message);
+  return 0;
+}
+
+}  // namespace
+
+void registerEdit(CLI::App& app, CommandRunner& runner) {
+  auto args = std::make_shared<EditArgs>();
+  CLI::App* cmd = app.add_subcommand("edit", "Interactive ARAP editor (window), or a replay");
+  cmd->add_option("input", args->input, "mesh (OBJ, PLY, OFF, STL) or scenario (.json)");
+  cmd->add_option("--mesh-root", args->meshRoot, "folder the scenario's mesh path is relative to");
+  cmd->add_option("--replay", args->replay, "play this event script, then exit");
+  cmd->add_option("--record", args->record, "write this session's events as a script");
+  cmd->add_option("--profile", args->profile, "write per-frame timings (JSON)");
+  cmd->add_option("--window", args->window, "window size WIDTHxHEIGHT (default 1280x800)");
+  cmd->add_option("--backend", args->backend, "local step: cpu, gpu or auto");
+  cmd->add_option("--iterations", args->iterations, "iterations per frame")
+      ->check(CLI::Range(0, 1000));
+  cmd->add_flag("--vsync", args->vsync, "FIFO presentation instead of MAILBOX");
+  cmd->add_flag("--validation", args->validation, "Vulkan validation layer");
+  cmd->callback([args, &runner] { runner.run = [args] { return runEdit(*args); }; });
+}
+
+}  // namespace app

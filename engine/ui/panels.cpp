@@ -1,0 +1,165 @@
+// The editor's Dear ImGui panels. Fixed layout that leaves the centre of the window free:
+//   toolbox   left column,  x ∈ [0, 230]
+//   tutorial  top strip,    x ∈ [232, w − 232], y ∈ [0, 70]
+//   profiler  right column, x ∈ [w − 230, w]
+#include <algorithm>
+#include <cstdio>
+
+#include <imgui.h>
+
+#include "engine/ui/editor_app.hpp"
+
+namespace engine::ui {
+
+namespace {
+
+constexpr float kColumn = 230.0f;
+constexpr float kStrip = 70.0f;
+constexpr ImGuiWindowFlags kFixed =
+    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse;
+
+void place(float x, float y, float w, float h) {
+  ImGui::SetNextWindowPos({x, y}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({w, h}, ImGuiCond_Always);
+}
+
+const char* kEnergies[] = {"spokes", "spokes_and_rims"};
+const char* kWeights[] = {"cotan", "cotan_clamped", "uniform"};
+const char* kBackends[] = {"cpu", "gpu"};
+
+}  // namespace
+
+void EditorApp::applyModelSettings() {
+  const auto energy = arap::EnergyType(panels_.energy);
+  const auto weights = arap::WeightType(panels_.weights);
+  const std::string backend = kBackends[panels_.backend];
+  const bool sameModel = energy == model_->energyType && weights == model_->weightType;
+  if (sameModel && (gpuStep_ != nullptr) == (panels_.backend == 1)) return;
+  const arap::Positions pose = solver_->positions();
+  context_->device().waitIdle();
+  solver_.reset();
+  local_.reset();
+  if (!sameModel) {
+    arap::Mesh rest = model_->rest;
+    model_ = std::make_unique<arap::ArapModel>(arap::buildModel(std::move(rest), weights, energy));
+  }
+  if (auto r = makeSolver(backend); !r) {
+    panels_.message = r.error().message;
+    panels_.backend = 0;
+    (void)makeSolver("cpu");
+  }
+  profile_.backend = local_->name();
+  solver_->setConstraints(toConstraints(state_, model_->rest.vertexCount()));
+  solver_->restorePose(pose);
+}
+
+void EditorApp::drawPanels() {
+  const float w = float(camera_.width);
+  const float h = float(camera_.height);
+
+  place(0, 0, kColumn, h);
+  ImGui::Begin("Toolbox", nullptr, kFixed);
+  ImGui::Text("%zu vertices, %zu faces", model_->rest.vertexCount(), model_->rest.faceCount());
+  ImGui::SliderInt("iter/frame", &options_.iterationsPerFrame, 0, 32);
+  float tolerance = float(tolerance_);
+  if (ImGui::InputFloat("tolerance", &tolerance, 0, 0, "%.1e"))
+    tolerance_ = std::max(0.0, double(tolerance));
+  bool changed = ImGui::Combo("backend", &panels_.backend, kBackends, 2);
+  changed |= ImGui::Combo("energy", &panels_.energy, kEnergies, 2);
+  changed |= ImGui::Combo("weights", &panels_.weights, kWeights, 3);
+  if (changed) applyModelSettings();
+  ImGui::Separator();
+  if (solver_->rebuilding())
+    ImGui::TextColored({1.0f, 0.8f, 0.3f, 1.0f}, "rebuilding factor…");
+  else if (solver_->following())
+    ImGui::Text("following (%zu free)", solver_->system() ? solver_->system()->freeCount() : 0);
+  else
+    ImGui::TextWrapped("idle: %s", solver_->status().c_str());
+  if (const arap::System* s = solver_->system())
+    ImGui::Text("%s, factor %.0f ms", s->solverName().c_str(), s->factorizeMs());
+  ImGui::Text("handles: %zu (current %d)", state_.handles.size(), state_.currentHandle + 1);
+  ImGui::Separator();
+  if (ImGui::Button("Lasso (R)")) tools_.onKey('R', 1, 0);
+  ImGui::SameLine();
+  if (ImGui::Button("New handle (N)")) tools_.onKey('N', 1, 0);
+  if (ImGui::Button("Undo")) undo();
+  ImGui::SameLine();
+  if (ImGui::Button("Redo")) redo();
+  ImGui::SameLine();
+  if (ImGui::Button("Home (F)")) homeView();
+  if (ImGui::Button("Converge")) {
+    lastStep_ = solver_->step(2000, 1e-9);
+    poseDirty_ = true;
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Reset pose")) {
+    solver_->resetPose();
+    poseDirty_ = true;
+  }
+  if (ImGui::Button("Reset constraints")) resetConstraints();
+  ImGui::Separator();
+  ImGui::Checkbox("SSAO", &settings_.ssao);
+  ImGui::SameLine();
+  ImGui::Checkbox("rest wire", &settings_.showRest);
+  ImGui::Separator();
+  ImGui::InputText("##mesh", panels_.meshPath, sizeof panels_.meshPath);
+  if (ImGui::Button("Save mesh")) {
+    auto r = saveMesh(panels_.meshPath);
+    panels_.message = r ? std::string("saved ") + panels_.meshPath : r.error().message;
+  }
+  ImGui::InputText("##scenario", panels_.scenarioPath, sizeof panels_.scenarioPath);
+  if (ImGui::Button("Save scenario")) {
+    auto r = saveScenario(panels_.scenarioPath);
+    panels_.message = r ? std::string("saved ") + panels_.scenarioPath : r.error().message;
+  }
+  if (undo_.dirty()) ImGui::TextColored({1.0f, 0.6f, 0.4f, 1.0f}, "unsaved changes");
+  if (!panels_.message.empty()) ImGui::TextWrapped("%s", panels_.message.c_str());
+  ImGui::End();
+
+  place(kColumn + 2, 0, std::max(w - 2 * kColumn - 4, 50.0f), kStrip);
+  ImGui::Begin("Next step", nullptr, kFixed);
+  ImGui::TextWrapped("%s", tools_.hint(state_).c_str());
+  ImGui::TextDisabled("right drag orbit, middle pan, wheel zoom, F home, Ctrl+Z undo, TAB panels");
+  ImGui::End();
+
+  place(w - kColumn, 0, kColumn, h);
+  ImGui::Begin("Profiler", nullptr, kFixed);
+  const double frameMs = frameHistory_.empty() ? 0.0 : double(frameHistory_.back());
+  ImGui::Text("frame %.1f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
+  ImGui::Text("%s", local_->name().c_str());
+  ImGui::Text("local %.2f ms  solve %.2f ms", lastStep_.localMs, lastStep_.solveMs);
+  const render::PassTimes& t = renderer_->lastPassTimes();
+  ImGui::Text("gpu: normals %.2f scene %.2f", t.normals, t.scene);
+  ImGui::Text("     ssao %.2f blur %.2f comp %.2f", t.ssao, t.blur, t.composite);
+  if (!frameHistory_.empty())
+    ImGui::PlotLines("##frame", frameHistory_.data(), int(frameHistory_.size()), 0, "frame ms",
+                     0.0f, FLT_MAX, {kColumn - 16, 60});
+  ImGui::Text("energy %.6g", lastStep_.energy);
+  if (!energyHistory_.empty())
+    ImGui::PlotLines("##energy", energyHistory_.data(), int(energyHistory_.size()), 0, "energy",
+                     FLT_MAX, FLT_MAX, {kColumn - 16, 80});
+  ImGui::Text("undo: %zu/%zu %s", undo_.position(), undo_.size(), undo_.undoName().c_str());
+  ImGui::End();
+}
+
+void EditorApp::drawOverlay() {
+  ImDrawList* draw = ImGui::GetForegroundDrawList();
+  const ImU32 lassoColour = IM_COL32(80, 230, 120, 255);
+  const auto& corners = tools_.lassoCorners();
+  if (tools_.mode() == ToolMode::Lasso && !corners.empty()) {
+    std::vector<ImVec2> points;
+    for (const auto& c : corners) points.push_back({float(c.x), float(c.y)});
+    const glm::dvec2 cur = tools_.cursor();
+    points.push_back({float(cur.x), float(cur.y)});
+    draw->AddPolyline(points.data(), int(points.size()), lassoColour, ImDrawFlags_Closed, 2.0f);
+  }
+  if (tools_.mode() == ToolMode::HandleBox) {
+    const glm::dvec2 a = tools_.pressPosition();
+    const glm::dvec2 b = tools_.cursor();
+    draw->AddRect({float(std::min(a.x, b.x)), float(std::min(a.y, b.y))},
+                  {float(std::max(a.x, b.x)), float(std::max(a.y, b.y))},
+                  IM_COL32(255, 160, 60, 255), 0.0f, 0, 2.0f);
+  }
+}
+
+}  // namespace engine::ui

@@ -1,0 +1,88 @@
+#pragma once
+// The editing tools as one state machine fed by input events (GLFW codes), so that a replayed
+// script and a person's hands take the same path. The tools read the camera and the pose
+// through a host and write plain data: the region mask and handle groups of the EditState.
+//   R, clicks, ENTER/SPACE  polygon lasso (Shift adds to the region, Ctrl subtracts; ESC drops)
+//   C + click / C + drag    add the vertex under the cursor / visible vertices in a rectangle
+//   N                       start a new handle group
+//   left drag on a handle   move its group in the view plane
+//   right / middle drag     orbit / pan; wheel: zoom; F: home view
+//   Ctrl+Z, Ctrl+Shift+Z    undo, redo
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "arap/mesh.hpp"
+#include "engine/render/camera.hpp"
+#include "engine/ui/edit_state.hpp"
+
+namespace engine::ui {
+
+class ToolHost {
+ public:
+  virtual ~ToolHost() = default;
+  virtual render::Camera& camera() = 0;
+  virtual void homeView() = 0;
+  virtual const arap::Mesh& rest() const = 0;
+  /// Current deformed positions (#V by 3), what the user sees.
+  virtual const arap::Positions& pose() const = 0;
+  virtual EditState& state() = 0;
+  /// state() changed during a gesture; the constraints follow, no undo entry yet.
+  virtual void stateChanged() = 0;
+  /// A finished edit: state() holds the result; `before` and `poseBefore` what it replaced.
+  virtual void commit(const std::string& name, const EditState& before,
+                      const arap::Positions& poseBefore) = 0;
+  virtual void undo() = 0;
+  virtual void redo() = 0;
+};
+
+enum class ToolMode { Idle, Lasso, HandleBox, MoveHandle };
+
+class ToolController {
+ public:
+  explicit ToolController(ToolHost& host) : host_(host) {}
+
+  void onKey(int key, int action, int mods);
+  void onMouseButton(int button, int action, int mods);
+  void onCursor(double x, double y);
+  void onScroll(double dx, double dy);
+
+  ToolMode mode() const { return mode_; }
+  const std::vector<glm::dvec2>& lassoCorners() const { return lasso_; }
+  glm::dvec2 cursor() const { return cursor_; }
+  glm::dvec2 pressPosition() const { return press_; }
+  bool pickKeyHeld() const { return pickHeld_; }
+  /// One line telling the next step, for the tutorial panel.
+  std::string hint(const EditState& state) const;
+
+  static constexpr double kPickRadius = 12.0;  // pixels
+  static constexpr double kClickSlop = 4.0;    // pixels a click may move and stay a click
+
+ private:
+  enum class CameraDrag { None, Orbit, Pan };
+  void closeLasso(int mods);
+  void finishHandleBox();
+  bool beginMove();
+  bool shift(int mods) const;
+  bool control(int mods) const;
+
+  ToolHost& host_;
+  ToolMode mode_ = ToolMode::Idle;
+  CameraDrag cameraDrag_ = CameraDrag::None;
+  std::vector<glm::dvec2> lasso_;
+  int lassoMods_ = 0;
+  glm::dvec2 cursor_{0.0};
+  glm::dvec2 press_{0.0};
+  bool pickHeld_ = false;
+  bool shiftHeld_ = false;
+  bool controlHeld_ = false;
+  // MoveHandle: the group, where the press hit, and what to put back or record.
+  int moveGroup_ = -1;
+  glm::dvec3 moveAnchor_{0.0};
+  Eigen::Vector3d moveStart_ = Eigen::Vector3d::Zero();
+  EditState before_;
+  arap::Positions poseBefore_;
+};
+
+}  // namespace engine::ui
