@@ -59,6 +59,7 @@ void EditorApp::drawPanels() {
 
   place(0, 0, kColumn, h);
   ImGui::Begin("Toolbox", nullptr, kFixed);
+  ImGui::PushItemWidth(118);
   ImGui::Text("%zu vertices, %zu faces", model_->rest.vertexCount(), model_->rest.faceCount());
   ImGui::SliderInt("iter/frame", &options_.iterationsPerFrame, 0, 32);
   float tolerance = float(tolerance_);
@@ -114,6 +115,7 @@ void EditorApp::drawPanels() {
   }
   if (undo_.dirty()) ImGui::TextColored({1.0f, 0.6f, 0.4f, 1.0f}, "unsaved changes");
   if (!panels_.message.empty()) ImGui::TextWrapped("%s", panels_.message.c_str());
+  ImGui::PopItemWidth();
   ImGui::End();
 
   place(kColumn + 2, 0, std::max(w - 2 * kColumn - 4, 50.0f), kStrip);
@@ -127,10 +129,14 @@ void EditorApp::drawPanels() {
   const double frameMs = frameHistory_.empty() ? 0.0 : double(frameHistory_.back());
   ImGui::Text("frame %.1f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
   ImGui::Text("%s", local_->name().c_str());
-  ImGui::Text("local %.2f ms  solve %.2f ms", lastStep_.localMs, lastStep_.solveMs);
+  ImGui::Text("local step %6.2f ms", lastStep_.localMs);
+  ImGui::Text("solve      %6.2f ms", lastStep_.solveMs);
   const render::PassTimes& t = renderer_->lastPassTimes();
-  ImGui::Text("gpu: normals %.2f scene %.2f", t.normals, t.scene);
-  ImGui::Text("     ssao %.2f blur %.2f comp %.2f", t.ssao, t.blur, t.composite);
+  ImGui::Text("gpu normals %5.2f ms", t.normals);
+  ImGui::Text("gpu scene   %5.2f ms", t.scene);
+  ImGui::Text("gpu ssao    %5.2f ms", t.ssao);
+  ImGui::Text("gpu blur    %5.2f ms", t.blur);
+  ImGui::Text("gpu final   %5.2f ms", t.composite);
   if (!frameHistory_.empty())
     ImGui::PlotLines("##frame", frameHistory_.data(), int(frameHistory_.size()), 0, "frame ms",
                      0.0f, FLT_MAX, {kColumn - 16, 60});

@@ -1,0 +1,11 @@
+# Editor tests: tools, undo and scripts without a window; replays of `arap edit` in a window
+# (under Xvfb when DISPLAY is unset; see editor_support.hpp).
+add_executable(ui_tests tools_test.cpp undo_test.cpp script_test.cpp edit_replay_test.cpp)
+target_link_libraries(ui_tests PRIVATE arap_ui_core arap_render arap_warnings GTest::gtest_main)
+target_compile_definitions(ui_tests PRIVATE
+  ARAP_SHARED_DIR="${ARAP_SHARED_DIR}"
+  ARAP_CLI="$<TARGET_FILE:arap>"
+  ARAP_UI_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+target_include_directories(ui_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(ui_tests arap)
+gtest_discover_tests(ui_tests PROPERTIES LABELS ui DISCOVERY_TIMEOUT 60)

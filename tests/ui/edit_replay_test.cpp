@@ -1,0 +1,207 @@
+// `arap edit --replay` end to end: a scripted lasso, handle pick and drag on the built-in tube,
+// checked against `arap deform` of the saved scenario, undo, and a golden screenshot. Click
+// positions come from the home view of the mesh alone. Without DISPLAY the editor runs under
+// xvfb-run.
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "arap/mesh_io.hpp"
+#include "arap/scenario.hpp"
+#include "arap/test_support.hpp"
+#include "engine/render/camera.hpp"
+#include "engine/render/png.hpp"
+
+namespace {
+
+using Json = nlohmann::json;
+
+/// Runs `arap edit ARGS`, under a virtual X server when there is no display.
+test::CliResult runEditor(const std::string& args) {
+  const char* display = std::getenv("DISPLAY");
+  if (display && *display) return test::runCli("edit " + args);
+  // A fresh Xvfb page-faults a new image every frame unless malloc keeps its memory.
+  ::setenv("MALLOC_MMAP_THRESHOLD_", "16777216", 1);
+  ::setenv("MALLOC_TRIM_THRESHOLD_", "268435456", 1);
+  test::TempDir dir;
+  const std::string cmd = "xvfb-run -a -s '-screen 0 1280x800x24' '" + std::string(ARAP_CLI) +
+                          "' edit " + args + " >'" + (dir / "out").string() + "' 2>'" +
+                          (dir / "err").string() + "' </dev/null";
+  const int raw = std::system(cmd.c_str());
+  test::CliResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = test::readText(dir / "out");
+  r.err = test::readText(dir / "err");
+  return r;
+}
+
+struct ScriptBuilder {
+  Json events = Json::array();
+  int frame = 1;
+
+  void key(const std::string& k, const std::string& action = "press", Json mods = nullptr) {
+    Json e = {{"frame", frame}, {"type", "key"}, {"key", k}, {"action", action}};
+    if (!mods.is_null()) e["mods"] = mods;
+    events.push_back(e);
+  }
+  void move(glm::dvec2 p) {
+    events.push_back({{"frame", frame}, {"type", "mouse_move"}, {"x", p.x}, {"y", p.y}});
+  }
+  void button(const std::string& action) {
+    events.push_back(
+        {{"frame", frame}, {"type", "mouse_button"}, {"button", "left"}, {"action", action}});
+  }
+  void file(const std::string& type, const std::filesystem::path& path) {
+    events.push_back({{"frame", frame}, {"type", type}, {"path", path.string()}});
+  }
+  void click(glm::dvec2 p) {
+    move(p);
+    button("press");
+    button("release");
+    ++frame;
+  }
+  std::string json(int w, int h) const {
+    return Json{{"window", {w, h}}, {"events", events}}.dump();
+  }
+};
+
+glm::dvec3 row(const arap::Positions& p, Eigen::Index v) {
+  return {p(v, 0), p(v, 1), p(v, 2)};
+}
+
+TEST(EditReplay, DragMatchesDeformAndUndoRestores) {
+  test::TempDir dir;
+  const int w = 1280, h = 800;
+  const arap::Mesh tube = arap::makeTube();
+  const auto camera = engine::render::homeView(engine::render::boundsOf(tube.positions), w, h);
+  const auto px = [&](glm::dvec3 p) { return glm::dvec2(camera.project(p)); };
+
+  ScriptBuilder s;
+  // Region: x > -0.2 (the polygon stays inside the centre, clear of the panels).
+  s.key("R");
+  ++s.frame;
+  const glm::dvec2 a = px({-0.2, 0.45, 0}), b{1035, px({0, -0.45, 0}).y};
+  for (glm::dvec2 p : {a, glm::dvec2(b.x, a.y), b, glm::dvec2(a.x, b.y)}) s.click(p);
+  s.key("ENTER");
+  ++s.frame;
+  // Handle: the visible vertices of the right end.
+  s.key("C");
+  s.move(px({0.85, 0.4, 0}));
+  s.button("press");
+  ++s.frame;
+  s.move({1035, px({0, -0.4, 0}).y});
+  ++s.frame;
+  s.button("release");
+  s.key("C", "release");
+  ++s.frame;
+  // Drag the front vertex at the tube's end 80 px up, in four steps.
+  Eigen::Index grab = 0;
+  for (Eigen::Index v = 0; v < tube.positions.rows(); ++v)
+    if (tube.positions(v, 2) > 0.24 && tube.positions(v, 0) > tube.positions(grab, 0) - 1e-9 &&
+        tube.positions(v, 2) >= tube.positions(grab, 2) - 1e-9)
+      grab = v;
+  const glm::dvec2 g = px(row(tube.positions, grab));
+  s.file("save_mesh", dir / "before.obj");
+  s.move(g);
+  s.button("press");
+  ++s.frame;
+  for (int i = 1; i <= 4; ++i, ++s.frame) s.move(g - glm::dvec2(0, 20.0 * i));
+  s.button("release");
+  ++s.frame;
+  s.events.push_back({{"frame", s.frame}, {"type", "converge"}, {"iterations", 3000}});
+  s.file("save_mesh", dir / "edited.obj");
+  s.file("save_scenario", dir / "edited.json");
+  ++s.frame;
+  s.key("Z", "press", {"control"});
+  s.file("save_mesh", dir / "undone.obj");
+  ++s.frame;
+  s.events.push_back({{"frame", s.frame}, {"type", "quit"}});
+  test::writeText(dir / "script.json", s.json(w, h));
+
+  auto r = runEditor("--replay '" + (dir / "script.json").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+
+  auto scenario = arap::loadScenario(dir / "edited.json");
+  ASSERT_TRUE(scenario) << scenario.error().message;
+  ASSERT_EQ(scenario->constraints.handles.size(), 1u);
+  EXPECT_GT(scenario->constraints.handles[0].transform.translate.y(), 0.05);
+  EXPECT_FALSE(scenario->constraints.fixed.empty());
+
+  auto d =
+      test::runCli("deform '" + (dir / "edited.json").string() +
+                   "' --backend cpu --iterations 3000 -o '" + (dir / "ref.obj").string() + "'");
+  ASSERT_EQ(d.status, 0) << d.err;
+  auto edited = arap::readMesh(dir / "edited.obj");
+  auto ref = arap::readMesh(dir / "ref.obj");
+  ASSERT_TRUE(edited && ref);
+  ASSERT_EQ(edited->positions.rows(), tube.positions.rows());
+  const double rms = std::sqrt((edited->positions - ref->positions).rowwise().squaredNorm().mean());
+  EXPECT_LT(rms / arap::boundingBoxDiagonal(tube.positions), 1e-4);
+  // It did deform, and the fixed vertices stayed at rest.
+  EXPECT_GT((edited->positions - tube.positions).cwiseAbs().maxCoeff(), 0.05);
+  for (auto v : scenario->constraints.fixed)
+    EXPECT_EQ(edited->positions.row(v), tube.positions.row(v)) << v;
+  // Undo of the drag puts the pose back exactly.
+  EXPECT_EQ(test::readText(dir / "undone.obj"), test::readText(dir / "before.obj"));
+}
+
+TEST(EditReplay, ScreenshotMatchesGolden) {
+  test::TempDir dir;
+  const int w = 320, h = 200;
+  const arap::Mesh tube = arap::makeTube();
+  const auto camera = engine::render::homeView(engine::render::boundsOf(tube.positions), w, h);
+  const auto px = [&](glm::dvec3 p) { return glm::dvec2(camera.project(p)); };
+  ScriptBuilder s;
+  s.key("TAB");  // panels off: the picture is the mesh and its colours
+  s.key("R");
+  ++s.frame;
+  const glm::dvec2 a = px({0.2, 0.5, 0}), b = px({1.3, -0.5, 0});
+  for (glm::dvec2 p : {a, glm::dvec2(b.x, a.y), b, glm::dvec2(a.x, b.y)}) s.click(p);
+  s.key("ENTER");
+  s.frame += 2;
+  s.file("screenshot", dir / "shot.png");
+  ++s.frame;
+  s.events.push_back({{"frame", s.frame}, {"type", "quit"}});
+  test::writeText(dir / "script.json", s.json(w, h));
+  auto r = runEditor("--replay '" + (dir / "script.json").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+
+  auto shot = engine::render::readPng(dir / "shot.png");
+  ASSERT_TRUE(shot) << shot.error().message;
+  const std::filesystem::path goldenPath =
+      std::filesystem::path(ARAP_UI_GOLDEN_DIR) / "tube_region_320x200.png";
+  auto golden = engine::render::readPng(goldenPath);
+  if (!golden) {
+    std::filesystem::copy_file(dir / "shot.png", "tube_region_320x200.png",
+                               std::filesystem::copy_options::overwrite_existing);
+    FAIL() << "no golden at " << goldenPath << "; wrote tube_region_320x200.png to look at";
+  }
+  ASSERT_EQ(shot->width, golden->width);
+  ASSERT_EQ(shot->height, golden->height);
+  std::size_t off = 0;
+  double sum = 0;
+  engine::render::RgbaImage diff = *shot;
+  for (std::size_t i = 0; i < shot->pixels.size(); i += 4) {
+    int worst = 0;
+    for (int c = 0; c < 3; ++c) {
+      const int d = std::abs(int(shot->pixels[i + c]) - int(golden->pixels[i + c]));
+      worst = std::max(worst, d);
+      sum += d;
+    }
+    off += worst > 24;
+    diff.pixels[i] = diff.pixels[i + 1] = diff.pixels[i + 2] =
+        std::uint8_t(std::min(255, worst * 4));
+    diff.pixels[i + 3] = 255;
+  }
+  const double mean = sum / double(shot->pixels.size() / 4 * 3);
+  const double fraction = double(off) / double(shot->pixels.size() / 4);
+  if (mean > 1.5 || fraction > 0.01)
+    (void)engine::render::writePng("tube_region_320x200_diff.png", diff);
+  EXPECT_LE(mean, 1.5);
+  EXPECT_LE(fraction, 0.01);
+}
+
+}  // namespace

@@ -1,0 +1,72 @@
+// Replay script parsing and writing.
+#include <GLFW/glfw3.h>
+#include <gtest/gtest.h>
+
+#include "engine/ui/script.hpp"
+
+namespace engine::ui {
+namespace {
+
+constexpr const char* kScript = R"({"window":[320,200],"events":[
+  {"frame":3,"type":"mouse_move","x":200,"y":150},
+  {"frame":2,"type":"key","key":"R","action":"press"},
+  {"frame":3,"type":"mouse_button","button":"left","action":"press","mods":["shift"]},
+  {"frame":9,"type":"key","key":"LEFT_CONTROL","action":"release"},
+  {"frame":10,"type":"scroll","dy":-2},
+  {"frame":20,"type":"screenshot","path":"shot.png"},
+  {"frame":21,"type":"converge","iterations":50,"tolerance":1e-6},
+  {"frame":23,"type":"quit"}]})";
+
+TEST(Script, ParsesSortsAndRoundTrips) {
+  auto script = parseScript(kScript, "s.json");
+  ASSERT_TRUE(script) << script.error().message;
+  EXPECT_EQ(script->width, 320u);
+  EXPECT_EQ(script->height, 200u);
+  ASSERT_EQ(script->events.size(), 8u);
+  EXPECT_EQ(script->events[0].type, EventType::Key);  // frame 2 first, stable otherwise
+  EXPECT_EQ(script->events[0].key, GLFW_KEY_R);
+  EXPECT_EQ(script->events[1].type, EventType::MouseMove);
+  EXPECT_EQ(script->events[2].button, GLFW_MOUSE_BUTTON_LEFT);
+  EXPECT_EQ(script->events[2].mods, GLFW_MOD_SHIFT);
+  EXPECT_EQ(script->events[3].key, GLFW_KEY_LEFT_CONTROL);
+  EXPECT_EQ(script->events[3].action, GLFW_RELEASE);
+  EXPECT_EQ(script->events[4].y, -2);
+  EXPECT_EQ(script->events[5].path, "shot.png");
+  EXPECT_EQ(script->events[6].iterations, 50);
+
+  auto again = parseScript(toJson(*script), "again");
+  ASSERT_TRUE(again) << again.error().message;
+  ASSERT_EQ(again->events.size(), script->events.size());
+  for (std::size_t i = 0; i < again->events.size(); ++i) {
+    EXPECT_EQ(again->events[i].type, script->events[i].type);
+    EXPECT_EQ(again->events[i].key, script->events[i].key);
+    EXPECT_EQ(again->events[i].mods, script->events[i].mods);
+    EXPECT_EQ(again->events[i].x, script->events[i].x);
+    EXPECT_EQ(again->events[i].y, script->events[i].y);
+  }
+}
+
+TEST(Script, RejectsBadEventsWithTheirIndex) {
+  auto bad = parseScript(R"({"events":[{"frame":0,"type":"quit"},{"frame":1,"type":"key",
+      "key":"NOPE","action":"press"}]})",
+                         "bad.json");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("bad.json: events[1]: unknown key"), std::string::npos)
+      << bad.error().message;
+  EXPECT_FALSE(parseScript("[1,2]", "x"));
+  EXPECT_FALSE(parseScript(R"({"events":[{"frame":-1,"type":"quit"}]})", "x"));
+  EXPECT_FALSE(parseScript(R"({"events":[{"frame":0,"type":"save_mesh"}]})", "x"));
+}
+
+TEST(Script, KeyNames) {
+  EXPECT_EQ(keyFromName("ENTER"), GLFW_KEY_ENTER);
+  EXPECT_EQ(keyFromName("F"), GLFW_KEY_F);
+  EXPECT_EQ(keyFromName("F5"), GLFW_KEY_F5);
+  EXPECT_EQ(keyFromName("7"), GLFW_KEY_7);
+  EXPECT_FALSE(keyFromName("F13"));
+  EXPECT_EQ(keyName(GLFW_KEY_LEFT_SHIFT), "LEFT_SHIFT");
+  EXPECT_EQ(keyName(GLFW_KEY_Z), "Z");
+}
+
+}  // namespace
+}  // namespace engine::ui
