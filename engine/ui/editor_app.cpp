@@ -239,8 +239,10 @@ void EditorApp::recreateSwapchain() {
 bool EditorApp::wantsMouse(double x, double y) const {
   if (!panels_.visible || !imgui_.context) return false;
   const double w = camera_.width;
-  // The panels' fixed rectangles (see drawPanels): left column, right column, top strip.
-  return x < 232 || x > w - 232 || y < 72;
+  // The panels' fixed rectangles (see drawPanels): the left and right columns. The tutorial
+  // strip lets clicks through.
+  (void)y;
+  return x < 232 || x > w - 232;
 }
 
 void EditorApp::record(InputEvent event) {

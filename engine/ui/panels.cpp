@@ -1,6 +1,6 @@
 // The editor's Dear ImGui panels. Fixed layout that leaves the centre of the window free:
 //   toolbox   left column,  x ∈ [0, 230]
-//   tutorial  top strip,    x ∈ [232, w − 232], y ∈ [0, 70]
+//   tutorial  top strip,    x ∈ [232, w − 232], y ∈ [0, 70], translucent, clicks pass through
 //   profiler  right column, x ∈ [w − 230, w]
 #include <algorithm>
 #include <cstdio>
@@ -119,7 +119,9 @@ void EditorApp::drawPanels() {
   ImGui::End();
 
   place(kColumn + 2, 0, std::max(w - 2 * kColumn - 4, 50.0f), kStrip);
-  ImGui::Begin("Next step", nullptr, kFixed);
+  // Clicks go through the tutorial strip to the mesh: the home view puts the mesh under it.
+  ImGui::SetNextWindowBgAlpha(0.45f);
+  ImGui::Begin("Next step", nullptr, kFixed | ImGuiWindowFlags_NoInputs);
   ImGui::TextWrapped("%s", tools_.hint(state_).c_str());
   ImGui::TextDisabled("right drag orbit, middle pan, wheel zoom, F home, Ctrl+Z undo, TAB panels");
   ImGui::End();
