@@ -150,6 +150,9 @@ arap::Result<void> EditorApp::createWindowAndDevice() {
   ro.outputFormat = surfaceFormat_.format;
   ro.outputLayout = vk::ImageLayout::ePresentSrcKHR;
   ro.framesInFlight = 1;
+  ro.samples = options_.msaa >= 8   ? vk::SampleCountFlagBits::e8
+               : options_.msaa <= 2 ? vk::SampleCountFlagBits::e2
+                                    : vk::SampleCountFlagBits::e4;
   renderer_ = std::make_unique<render::Renderer>(*context_, ro);
 
   const auto& device = context_->device();

@@ -55,10 +55,12 @@ struct PanelState {
   bool visible = true;
   char meshPath[256] = "edited.obj";
   char scenarioPath[256] = "edited.json";
-  int backend = 0;      // 0 cpu, 1 gpu
-  int energy = 0;       // EnergyType
-  int weights = 0;      // WeightType
-  std::string message;  // last save / load result
+  int backend = 0;  // 0 cpu, 1 gpu
+  int energy = 0;   // EnergyType
+  int weights = 0;  // WeightType
+  bool ssao = true;
+  bool lightWhileDragging = true;  // no SSAO during a drag: about a fifth of a lavapipe frame
+  std::string message;             // last save / load result
 };
 
 class EditorApp final : public ToolHost {

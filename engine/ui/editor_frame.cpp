@@ -179,6 +179,7 @@ void EditorApp::renderFrame() {
   }
   device.resetFences({*inFlight_});
   settings_.camera = camera_;
+  settings_.ssao = panels_.ssao && !(panels_.lightWhileDragging && tools_.dragging());
   settings_.camera.width = swapchain_->extent().width;
   settings_.camera.height = swapchain_->extent().height;
 

@@ -99,9 +99,10 @@ void EditorApp::drawPanels() {
   }
   if (ImGui::Button("Reset constraints")) resetConstraints();
   ImGui::Separator();
-  ImGui::Checkbox("SSAO", &settings_.ssao);
+  ImGui::Checkbox("SSAO", &panels_.ssao);
   ImGui::SameLine();
   ImGui::Checkbox("rest wire", &settings_.showRest);
+  ImGui::Checkbox("no SSAO while dragging", &panels_.lightWhileDragging);
   ImGui::Separator();
   ImGui::InputText("##mesh", panels_.meshPath, sizeof panels_.meshPath);
   if (ImGui::Button("Save mesh")) {

@@ -49,6 +49,8 @@ class ToolController {
   void onScroll(double dx, double dy);
 
   ToolMode mode() const { return mode_; }
+  /// A handle or the camera is being dragged.
+  bool dragging() const { return mode_ == ToolMode::MoveHandle || cameraDrag_ != CameraDrag::None; }
   const std::vector<glm::dvec2>& lassoCorners() const { return lasso_; }
   glm::dvec2 cursor() const { return cursor_; }
   glm::dvec2 pressPosition() const { return press_; }
