@@ -249,7 +249,7 @@ bool EditorApp::wantsMouse(double x, double y) const {
 }
 
 void EditorApp::record(InputEvent event) {
-  if (options_.record.empty() || dispatching_) return;
+  if (options_.record.empty()) return;
   event.frame = frame_;
   recorded_.events.push_back(std::move(event));
 }
@@ -366,7 +366,7 @@ arap::Result<void> EditorApp::saveMesh(const std::filesystem::path& path) {
   return arap::writeMesh(path, arap::Mesh{solver_->positions(), model_->rest.triangles});
 }
 
-arap::Result<void> EditorApp::saveScenario(const std::filesystem::path& path) {
+arap::Result<void> EditorApp::saveScenario(const std::filesystem::path& path, bool markSaved) {
   arap::Scenario s;
   s.name = path.stem().string();
   s.mesh = meshPath_.string();
@@ -380,7 +380,7 @@ arap::Result<void> EditorApp::saveScenario(const std::filesystem::path& path) {
     s.mesh = meshFile.filename().string();
   }
   auto w = arap::writeFileAtomically(path, arap::toJson(s));
-  if (w) undo_.markSaved();
+  if (w && markSaved) undo_.markSaved();
   return w;
 }
 

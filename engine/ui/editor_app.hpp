@@ -2,7 +2,9 @@
 // The application context of the editor: owns the window, the Vulkan objects, the mesh, the
 // solver, the tools and the panels' state. Nothing global; GLFW callbacks reach it through the
 // window's user pointer, and replayed events call the same callbacks.
+#include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -104,7 +106,11 @@ class EditorApp final : public ToolHost {
   void renderFrame();
   void updateFlags();
   arap::Result<void> saveMesh(const std::filesystem::path& path);
-  arap::Result<void> saveScenario(const std::filesystem::path& path);
+  /// The editing state as a scenario; `markSaved`: the undo stack counts it as saved.
+  arap::Result<void> saveScenario(const std::filesystem::path& path, bool markSaved = true);
+  void autosave();
+  void drawQuitDialog();
+  void drawHandlePanel();
   void resetConstraints();
   void applyModelSettings();
 
@@ -154,6 +160,14 @@ class EditorApp final : public ToolHost {
   double tolerance_ = 0;
   std::vector<float> energyHistory_;
   std::vector<float> frameHistory_;
+  // Crash recovery: the editing state is written here every few seconds while it changes.
+  std::filesystem::path autosavePath_;
+  std::size_t autosavedAt_ = 0;  // undo position last autosaved
+  std::chrono::steady_clock::time_point lastAutosave_;
+  bool quitDialog_ = false;  // the window asked to close with unsaved changes
+  bool quitConfirmed_ = false;
+  EditState gizmoBefore_;  // state when a handle-transform widget became active
+  arap::Positions gizmoPoseBefore_;
 };
 
 }  // namespace engine::ui

@@ -26,7 +26,14 @@ double msSince(Clock::time_point start) {
 
 arap::Result<void> EditorApp::run() {
   auto last = Clock::now();
-  while (!quit_ && !glfwWindowShouldClose(window_.get())) {
+  autosavePath_ = std::filesystem::temp_directory_path() / "arap-edit-autosave.json";
+  lastAutosave_ = Clock::now();
+  while (!quit_) {
+    if (glfwWindowShouldClose(window_.get())) {
+      if (script_ || quitConfirmed_ || !undo_.dirty()) break;
+      glfwSetWindowShouldClose(window_.get(), GLFW_FALSE);
+      quitDialog_ = true;
+    }
     const bool rendered = frame();
     const auto now = Clock::now();
     if (rendered && !profile_.frames.empty())
@@ -35,6 +42,12 @@ arap::Result<void> EditorApp::run() {
     if (script_ && nextEvent_ >= script_->events.size()) quit_ = true;
   }
   context_->device().waitIdle();
+  if (!options_.record.empty()) {
+    InputEvent end;
+    end.type = EventType::Quit;
+    end.frame = frame_;
+    recorded_.events.push_back(end);
+  }
   if (!options_.record.empty())
     if (auto w = arap::writeFileAtomically(options_.record, toJson(recorded_)); !w) return w;
   if (!options_.profile.empty())
@@ -153,10 +166,12 @@ bool EditorApp::frame() {
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();
   if (panels_.visible) drawPanels();
+  if (quitDialog_) drawQuitDialog();
   drawOverlay();
   ImGui::Render();
 
   renderFrame();
+  if (!script_) autosave();
   profile_.frames.push_back(sample);
   if (!frameHistory_.empty() || profile_.frames.size() > 1) {
     frameHistory_.push_back(float(
@@ -165,6 +180,15 @@ bool EditorApp::frame() {
   }
   ++frame_;
   return true;
+}
+
+void EditorApp::autosave() {
+  if (undo_.position() == autosavedAt_ || Clock::now() - lastAutosave_ < std::chrono::seconds(5))
+    return;
+  if (auto w = saveScenario(autosavePath_, false); !w)
+    std::fprintf(stderr, "autosave: %s\n", w.error().message.c_str());
+  autosavedAt_ = undo_.position();
+  lastAutosave_ = Clock::now();
 }
 
 void EditorApp::renderFrame() {

@@ -79,6 +79,7 @@ void EditorApp::drawPanels() {
   if (const arap::System* s = solver_->system())
     ImGui::Text("%s, factor %.0f ms", s->solverName().c_str(), s->factorizeMs());
   ImGui::Text("handles: %zu (current %d)", state_.handles.size(), state_.currentHandle + 1);
+  drawHandlePanel();
   ImGui::Separator();
   if (ImGui::Button("Lasso (R)")) tools_.onKey('R', 1, 0);
   ImGui::SameLine();
@@ -115,6 +116,7 @@ void EditorApp::drawPanels() {
     panels_.message = r ? std::string("saved ") + panels_.scenarioPath : r.error().message;
   }
   if (undo_.dirty()) ImGui::TextColored({1.0f, 0.6f, 0.4f, 1.0f}, "unsaved changes");
+  ImGui::TextDisabled("autosave: %s", autosavePath_.filename().string().c_str());
   if (!panels_.message.empty()) ImGui::TextWrapped("%s", panels_.message.c_str());
   ImGui::PopItemWidth();
   ImGui::End();
@@ -149,6 +151,61 @@ void EditorApp::drawPanels() {
                      FLT_MAX, FLT_MAX, {kColumn - 16, 80});
   ImGui::Text("undo: %zu/%zu %s", undo_.position(), undo_.size(), undo_.undoName().c_str());
   ImGui::End();
+}
+
+void EditorApp::drawHandlePanel() {
+  if (state_.handles.empty()) return;
+  int group = std::clamp(state_.currentHandle, 0, int(state_.handles.size()) - 1) + 1;
+  if (ImGui::SliderInt("group", &group, 1, int(state_.handles.size())))
+    state_.currentHandle = group - 1;
+  state_.currentHandle = group - 1;
+  const EditState snapshot = state_;
+  arap::RigidTransform& t = state_.handles[std::size_t(group - 1)].transform;
+  // Each widget edits live; letting go of it makes one undo entry.
+  const auto track = [&](bool edited, const char* name) {
+    if (ImGui::IsItemActivated()) {
+      gizmoBefore_ = snapshot;
+      gizmoPoseBefore_ = solver_->positions();
+    }
+    if (edited) stateChanged();
+    if (ImGui::IsItemDeactivatedAfterEdit()) commit(name, gizmoBefore_, gizmoPoseBefore_);
+  };
+  const float speed = float(renderMesh_->restBounds().radius() * 0.004);
+  float move[3] = {float(t.translate.x()), float(t.translate.y()), float(t.translate.z())};
+  const bool moved = ImGui::DragFloat3("move", move, speed);
+  if (moved) t.translate = Eigen::Vector3d(move[0], move[1], move[2]);
+  track(moved, "move handle");
+  int axis = t.axis.x() != 0 ? 0 : t.axis.y() != 0 ? 1 : 2;
+  if (ImGui::Combo("axis", &axis, "x\0y\0z\0")) {
+    const EditState before = state_;
+    t.axis = Eigen::Vector3d::Unit(axis);
+    commit("rotation axis", before, solver_->positions());
+  }
+  float degrees = float(t.degrees);
+  const bool turned = ImGui::SliderFloat("degrees", &degrees, -180.0f, 180.0f, "%.1f");
+  if (turned) t.degrees = degrees;
+  track(turned, "rotate handle");
+}
+
+void EditorApp::drawQuitDialog() {
+  ImGui::OpenPopup("Unsaved changes");
+  if (!ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize))
+    return;
+  ImGui::Text("The edit has changes that are not saved as a scenario.");
+  if (ImGui::Button("Save scenario and quit")) {
+    auto r = saveScenario(panels_.scenarioPath);
+    panels_.message = r ? std::string("saved ") + panels_.scenarioPath : r.error().message;
+    quitConfirmed_ = quit_ = r.ok();
+    quitDialog_ = !r.ok();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Quit without saving")) quitConfirmed_ = quit_ = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel")) {
+    quitDialog_ = false;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
 }
 
 void EditorApp::drawOverlay() {

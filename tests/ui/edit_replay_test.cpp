@@ -14,6 +14,7 @@
 #include "arap/test_support.hpp"
 #include "engine/render/camera.hpp"
 #include "engine/render/png.hpp"
+#include "engine/ui/script.hpp"
 
 namespace {
 
@@ -202,6 +203,66 @@ TEST(EditReplay, ScreenshotMatchesGolden) {
     (void)engine::render::writePng("tube_region_320x200_diff.png", diff);
   EXPECT_LE(mean, 1.5);
   EXPECT_LE(fraction, 0.01);
+}
+
+TEST(EditReplay, ScenarioOpensAndSolvesLikeDeform) {
+  ARAP_REQUIRE_SHARED();
+  test::TempDir dir;
+  const auto scenario = test::sharedDir() / "scenarios" / "bar1_bend.json";
+  ScriptBuilder s;
+  s.events.push_back({{"frame", 1}, {"type", "converge"}, {"iterations", 300}});
+  s.frame = 1;
+  s.file("save_mesh", dir / "edit.obj");
+  s.events.push_back({{"frame", 2}, {"type", "quit"}});
+  test::writeText(dir / "script.json", s.json(320, 200));
+  // No iterations of its own per frame: the editor runs exactly the 300 of the script.
+  std::string args = "--iterations 0 --replay '" + (dir / "script.json").string() + "' '";
+  args += scenario.string();
+  args += "'";
+  auto r = runEditor(args);
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto d = test::runCli("deform '" + scenario.string() + "' --backend cpu --iterations 300 -o '" +
+                        (dir / "ref.obj").string() + "'");
+  ASSERT_EQ(d.status, 0) << d.err;
+  auto edited = arap::readMesh(dir / "edit.obj");
+  auto ref = arap::readMesh(dir / "ref.obj");
+  ASSERT_TRUE(edited && ref);
+  ASSERT_EQ(edited->positions.rows(), ref->positions.rows());
+  const double diag = arap::boundingBoxDiagonal(ref->positions);
+  EXPECT_LT((edited->positions - ref->positions).cwiseAbs().maxCoeff(), 1e-9 * diag);
+}
+
+TEST(EditReplay, RecordWritesTheEventsItWasGiven) {
+  test::TempDir dir;
+  ScriptBuilder s;
+  s.key("R");
+  s.click({120, 80});
+  s.click({200, 80});
+  s.click({160, 150});
+  s.key("ESCAPE");
+  s.events.push_back({{"frame", s.frame}, {"type", "scroll"}, {"dx", 0}, {"dy", 1}});
+  ++s.frame;
+  s.events.push_back({{"frame", s.frame}, {"type", "quit"}});
+  test::writeText(dir / "script.json", s.json(320, 200));
+  auto r = runEditor("--replay '" + (dir / "script.json").string() + "' --record '" +
+                     (dir / "recorded.json").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto given = engine::ui::loadScript(dir / "script.json");
+  auto recorded = engine::ui::loadScript(dir / "recorded.json");
+  ASSERT_TRUE(given && recorded) << (recorded ? "" : recorded.error().message);
+  EXPECT_EQ(recorded->width, 320u);
+  ASSERT_EQ(recorded->events.size(), given->events.size());
+  for (std::size_t i = 0; i < given->events.size(); ++i) {
+    const auto& a = given->events[i];
+    const auto& b = recorded->events[i];
+    EXPECT_EQ(a.frame, b.frame) << i;
+    EXPECT_EQ(a.type, b.type) << i;
+    EXPECT_EQ(a.key, b.key) << i;
+    EXPECT_EQ(a.button, b.button) << i;
+    EXPECT_EQ(a.action, b.action) << i;
+    EXPECT_EQ(a.x, b.x) << i;
+    EXPECT_EQ(a.y, b.y) << i;
+  }
 }
 
 }  // namespace
