@@ -21,6 +21,7 @@ target_compile_definitions(arap_ui_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
 add_library(arap_ui STATIC
   editor_app.cpp
   editor_frame.cpp
+  editor_input.cpp
   panels.cpp
   swapchain.cpp)
 target_link_libraries(arap_ui

@@ -164,6 +164,7 @@ class EditorApp final : public ToolHost {
   std::filesystem::path autosavePath_;
   std::size_t autosavedAt_ = 0;  // undo position last autosaved
   std::chrono::steady_clock::time_point lastAutosave_;
+  std::chrono::steady_clock::time_point lastFrameStart_ = std::chrono::steady_clock::now();
   bool quitDialog_ = false;  // the window asked to close with unsaved changes
   bool quitConfirmed_ = false;
   EditState gizmoBefore_;  // state when a handle-transform widget became active

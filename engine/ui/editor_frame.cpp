@@ -1,4 +1,5 @@
 // The editor's frame loop: input (live or replayed), solver, panels, render and present.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -52,6 +53,9 @@ arap::Result<void> EditorApp::run() {
     if (auto w = arap::writeFileAtomically(options_.record, toJson(recorded_)); !w) return w;
   if (!options_.profile.empty())
     if (auto w = profile_.write(options_.profile); !w) return w;
+  if (options_.validation && context_->validationMessages() > 0)
+    return arap::makeError(std::to_string(context_->validationMessages()) +
+                           " Vulkan validation messages (printed above)");
   return {};
 }
 
@@ -135,6 +139,12 @@ bool EditorApp::frame() {
     solver_->poll(false);
   }
   if (quit_) return false;
+
+  // Replay advances held keys by a fixed 1/60 s a frame so that its camera is reproducible.
+  const auto now = Clock::now();
+  const double seconds = std::chrono::duration<double>(now - lastFrameStart_).count();
+  lastFrameStart_ = now;
+  tools_.update(script_ ? 1.0 / 60.0 : std::min(seconds, 0.1));
 
   const StepStats step = solver_->step(options_.iterationsPerFrame, tolerance_);
   if (step.iterations > 0) {

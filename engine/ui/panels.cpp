@@ -126,7 +126,8 @@ void EditorApp::drawPanels() {
   ImGui::SetNextWindowBgAlpha(0.45f);
   ImGui::Begin("Next step", nullptr, kFixed | ImGuiWindowFlags_NoInputs);
   ImGui::TextWrapped("%s", tools_.hint(state_).c_str());
-  ImGui::TextDisabled("right drag orbit, middle pan, wheel zoom, F home, Ctrl+Z undo, TAB panels");
+  ImGui::TextDisabled(
+      "right drag orbit, middle pan, wheel zoom, WASD fly, F home, Ctrl+Z undo, TAB panels");
   ImGui::End();
 
   place(w - kColumn, 0, kColumn, h);

@@ -29,6 +29,15 @@ void ToolController::onKey(int key, int action, int mods) {
     case GLFW_KEY_C:
       pickHeld_ = down;
       return;
+    case GLFW_KEY_W:
+    case GLFW_KEY_S:
+      if (control(mods) && key == GLFW_KEY_S) break;
+      fly_.y = down ? (key == GLFW_KEY_W ? 1.0 : -1.0) : 0.0;
+      return;
+    case GLFW_KEY_A:
+    case GLFW_KEY_D:
+      fly_.x = down ? (key == GLFW_KEY_D ? 1.0 : -1.0) : 0.0;
+      return;
     default:
       break;
   }
@@ -178,6 +187,19 @@ void ToolController::onCursor(double x, double y) {
 
 void ToolController::onScroll(double /*dx*/, double dy) {
   if (dy != 0) zoom(host_.camera(), dy);
+}
+
+void ToolController::update(double seconds) {
+  if (fly_ == glm::dvec2(0.0)) return;
+  render::Camera& camera = host_.camera();
+  const glm::dvec3 offset = camera.target - camera.eye;
+  const glm::dvec3 forward = glm::normalize(offset);
+  const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.up));
+  // Half the distance to the target per second: fine near the mesh, quick from far away.
+  const double speed = 0.5 * glm::length(offset);
+  const glm::dvec3 step = seconds * speed * (fly_.y * forward + fly_.x * right);
+  camera.eye += step;
+  camera.target += step;
 }
 
 std::string ToolController::hint(const EditState& s) const {

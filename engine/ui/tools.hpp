@@ -7,6 +7,7 @@
 //   N                       start a new handle group
 //   left drag on a handle   move its group in the view plane
 //   right / middle drag     orbit / pan; wheel: zoom; F: home view
+//   W A S D (held)          fly: forward, left, back, right
 //   Ctrl+Z, Ctrl+Shift+Z    undo, redo
 #include <string>
 #include <vector>
@@ -47,6 +48,8 @@ class ToolController {
   void onMouseButton(int button, int action, int mods);
   void onCursor(double x, double y);
   void onScroll(double dx, double dy);
+  /// Advances held-key motion (fly mode) by `seconds`.
+  void update(double seconds);
 
   ToolMode mode() const { return mode_; }
   /// A handle or the camera is being dragged.
@@ -79,6 +82,7 @@ class ToolController {
   bool pickHeld_ = false;
   bool shiftHeld_ = false;
   bool controlHeld_ = false;
+  glm::dvec2 fly_{0.0};  // held W/S (y) and D/A (x): −1, 0 or 1
   // MoveHandle: the group, where the press hit, and what to put back or record.
   int moveGroup_ = -1;
   glm::dvec3 moveAnchor_{0.0};

@@ -23,13 +23,14 @@ using Json = nlohmann::json;
 /// Runs `arap edit ARGS`, under a virtual X server when there is no display.
 test::CliResult runEditor(const std::string& args) {
   const char* display = std::getenv("DISPLAY");
-  if (display && *display) return test::runCli("edit " + args);
+  // Validation on: a validation message makes the editor exit with an error.
+  if (display && *display) return test::runCli("edit --validation " + args);
   // A fresh Xvfb page-faults a new image every frame unless malloc keeps its memory.
   ::setenv("MALLOC_MMAP_THRESHOLD_", "16777216", 1);
   ::setenv("MALLOC_TRIM_THRESHOLD_", "268435456", 1);
   test::TempDir dir;
   const std::string cmd = "xvfb-run -a -s '-screen 0 1280x800x24' '" + std::string(ARAP_CLI) +
-                          "' edit " + args + " >'" + (dir / "out").string() + "' 2>'" +
+                          "' edit --validation " + args + " >'" + (dir / "out").string() + "' 2>'" +
                           (dir / "err").string() + "' </dev/null";
   const int raw = std::system(cmd.c_str());
   test::CliResult r;
