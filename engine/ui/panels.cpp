@@ -220,6 +220,19 @@ void EditorApp::drawOverlay() {
     points.push_back({float(cur.x), float(cur.y)});
     draw->AddPolyline(points.data(), int(points.size()), lassoColour, ImDrawFlags_Closed, 2.0f);
   }
+  const Gizmo g = tools_.gizmo();
+  if (g.visible) {
+    const ImU32 colours[3] = {IM_COL32(230, 70, 70, 255), IM_COL32(80, 210, 80, 255),
+                              IM_COL32(80, 130, 250, 255)};
+    const ImVec2 c{float(g.centerPx.x), float(g.centerPx.y)};
+    for (int a = 0; a < 3; ++a) {
+      const ImVec2 tip{float(g.tipPx[a].x), float(g.tipPx[a].y)};
+      const float width = tools_.gizmoAxis() == a ? 4.0f : 2.0f;
+      draw->AddLine(c, tip, colours[a], width);
+      draw->AddCircleFilled(tip, 5.0f, colours[a]);
+    }
+    draw->AddCircle(c, 4.0f, IM_COL32(255, 255, 255, 200));
+  }
   if (tools_.mode() == ToolMode::HandleBox) {
     const glm::dvec2 a = tools_.pressPosition();
     const glm::dvec2 b = tools_.cursor();

@@ -1,5 +1,7 @@
 #include "engine/ui/tools.hpp"
 
+#include <cmath>
+
 #include <GLFW/glfw3.h>
 
 #include "engine/ui/camera_control.hpp"
@@ -138,6 +140,70 @@ bool ToolController::beginMove() {
   return true;
 }
 
+Gizmo ToolController::gizmo() const {
+  Gizmo g;
+  const EditState& state = host_.state();
+  if (state.currentHandle < 0 || state.currentHandle >= int(state.handles.size())) return g;
+  const arap::RigidTransform& t = state.handles[std::size_t(state.currentHandle)].transform;
+  const Eigen::Vector3d c = t.pivot + t.translate;
+  const render::Camera& camera = host_.camera();
+  g.center = {c.x(), c.y(), c.z()};
+  const double distance =
+      glm::dot(g.center - camera.eye, glm::normalize(camera.target - camera.eye));
+  if (distance <= camera.nearZ) return g;
+  g.length = kGizmoPixels * 2.0 * distance * std::tan(camera.fovY / 2) / double(camera.height);
+  g.centerPx = glm::dvec2(camera.project(g.center));
+  for (int a = 0; a < 3; ++a) {
+    glm::dvec3 tip = g.center;
+    tip[a] += g.length;
+    g.tipPx[a] = glm::dvec2(camera.project(tip));
+  }
+  g.visible = true;
+  return g;
+}
+
+bool ToolController::beginGizmo(int mods) {
+  const Gizmo g = gizmo();
+  if (!g.visible) return false;
+  int best = -1;
+  double bestDistance = 7.0;  // pixels from the arrow
+  for (int a = 0; a < 3; ++a) {
+    const glm::dvec2 axis = g.tipPx[a] - g.centerPx;
+    const double len2 = glm::dot(axis, axis);
+    if (len2 < 100.0) continue;  // seen end-on: not draggable
+    const double s = glm::clamp(glm::dot(cursor_ - g.centerPx, axis) / len2, 0.0, 1.0);
+    if (s < 0.2) continue;  // leave the centre to the handle's own vertices
+    const double d = glm::length(cursor_ - (g.centerPx + s * axis));
+    if (d < bestDistance) best = a, bestDistance = d;
+  }
+  if (best < 0) return false;
+  gizmoAxis_ = best;
+  gizmoAtPress_ = g;
+  before_ = host_.state();
+  poseBefore_ = host_.pose();
+  const auto& t = before_.handles[std::size_t(before_.currentHandle)].transform;
+  moveStart_ = t.translate;
+  turnStart_ = t.axis.isApprox(Eigen::Vector3d::Unit(best)) ? t.degrees : 0.0;
+  mode_ = shift(mods) ? ToolMode::GizmoTurn : ToolMode::GizmoMove;
+  return true;
+}
+
+void ToolController::dragGizmo() {
+  EditState& state = host_.state();
+  if (state.currentHandle < 0 || state.currentHandle >= int(state.handles.size())) return;
+  arap::RigidTransform& t = state.handles[std::size_t(state.currentHandle)].transform;
+  const glm::dvec2 delta = cursor_ - press_;
+  if (mode_ == ToolMode::GizmoMove) {
+    const glm::dvec2 axis = gizmoAtPress_.tipPx[gizmoAxis_] - gizmoAtPress_.centerPx;
+    const double s = glm::dot(delta, axis) / glm::dot(axis, axis);
+    t.translate = moveStart_ + s * gizmoAtPress_.length * Eigen::Vector3d::Unit(gizmoAxis_);
+  } else {
+    t.axis = Eigen::Vector3d::Unit(gizmoAxis_);
+    t.degrees = turnStart_ + 0.5 * (delta.x - delta.y);  // half a degree per pixel
+  }
+  host_.stateChanged();
+}
+
 void ToolController::onMouseButton(int button, int action, int mods) {
   if (button == GLFW_MOUSE_BUTTON_RIGHT || button == GLFW_MOUSE_BUTTON_MIDDLE) {
     if (action == GLFW_PRESS && cameraDrag_ == CameraDrag::None)
@@ -154,17 +220,19 @@ void ToolController::onMouseButton(int button, int action, int mods) {
     } else if (mode_ == ToolMode::Idle && pickHeld_) {
       mode_ = ToolMode::HandleBox;
     } else if (mode_ == ToolMode::Idle) {
-      beginMove();
+      if (!beginGizmo(mods)) beginMove();
     }
-    (void)mods;
     return;
   }
   if (action != GLFW_RELEASE) return;
   if (mode_ == ToolMode::HandleBox) {
     finishHandleBox();
-  } else if (mode_ == ToolMode::MoveHandle) {
+  } else if (mode_ == ToolMode::MoveHandle || mode_ == ToolMode::GizmoMove ||
+             mode_ == ToolMode::GizmoTurn) {
+    const char* name = mode_ == ToolMode::GizmoTurn ? "turn handle" : "move handle";
     mode_ = ToolMode::Idle;
-    if (!(host_.state() == before_)) host_.commit("move handle", before_, poseBefore_);
+    gizmoAxis_ = -1;
+    if (!(host_.state() == before_)) host_.commit(name, before_, poseBefore_);
   }
 }
 
@@ -174,6 +242,7 @@ void ToolController::onCursor(double x, double y) {
   cursor_ = next;
   if (cameraDrag_ == CameraDrag::Orbit) orbit(host_.camera(), delta);
   if (cameraDrag_ == CameraDrag::Pan) pan(host_.camera(), delta);
+  if (mode_ == ToolMode::GizmoMove || mode_ == ToolMode::GizmoTurn) dragGizmo();
   if (mode_ == ToolMode::MoveHandle) {
     EditState& state = host_.state();
     if (moveGroup_ < 0 || moveGroup_ >= int(state.handles.size())) return;
@@ -210,14 +279,18 @@ std::string ToolController::hint(const EditState& s) const {
     case ToolMode::HandleBox:
       return "Release to add the visible vertices in the rectangle to the handle.";
     case ToolMode::MoveHandle:
+    case ToolMode::GizmoMove:
       return "Drag to move the handle; release to finish (Ctrl+Z undoes).";
+    case ToolMode::GizmoTurn:
+      return "Drag to turn the handle about the axis; release to finish.";
     case ToolMode::Idle:
       break;
   }
   if (s.region.empty())
     return "Press R and click around the part that may deform (the rest stays fixed).";
   if (s.handles.empty()) return "Hold C and click or drag over vertices to make a handle.";
-  return "Left-drag an orange handle vertex to deform; N starts another handle.";
+  return "Left-drag an orange handle vertex or a gizmo arrow (Shift: turn) to deform; N starts "
+         "another handle.";
 }
 
 }  // namespace engine::ui

@@ -6,6 +6,7 @@
 //   C + click / C + drag    add the vertex under the cursor / visible vertices in a rectangle
 //   N                       start a new handle group
 //   left drag on a handle   move its group in the view plane
+//   drag a gizmo arrow      move the current group along that axis (Shift: turn about it)
 //   right / middle drag     orbit / pan; wheel: zoom; F: home view
 //   W A S D (held)          fly: forward, left, back, right
 //   Ctrl+Z, Ctrl+Shift+Z    undo, redo
@@ -38,7 +39,17 @@ class ToolHost {
   virtual void redo() = 0;
 };
 
-enum class ToolMode { Idle, Lasso, HandleBox, MoveHandle };
+enum class ToolMode { Idle, Lasso, HandleBox, MoveHandle, GizmoMove, GizmoTurn };
+
+/// The axes gizmo of the current handle group, in pixels: arrows along world x, y and z from
+/// the group's moved pivot.
+struct Gizmo {
+  bool visible = false;
+  glm::dvec3 center{0.0};  // world
+  double length = 0;       // world length of each arrow
+  glm::dvec2 centerPx{0.0};
+  glm::dvec2 tipPx[3] = {glm::dvec2(0.0), glm::dvec2(0.0), glm::dvec2(0.0)};
+};
 
 class ToolController {
  public:
@@ -53,7 +64,15 @@ class ToolController {
 
   ToolMode mode() const { return mode_; }
   /// A handle or the camera is being dragged.
-  bool dragging() const { return mode_ == ToolMode::MoveHandle || cameraDrag_ != CameraDrag::None; }
+  bool dragging() const {
+    return mode_ == ToolMode::MoveHandle || mode_ == ToolMode::GizmoMove ||
+           mode_ == ToolMode::GizmoTurn || cameraDrag_ != CameraDrag::None;
+  }
+  Gizmo gizmo() const;
+  /// The arrow being dragged (0 x, 1 y, 2 z), or −1.
+  int gizmoAxis() const { return gizmoAxis_; }
+
+  static constexpr double kGizmoPixels = 80.0;  // on-screen arrow length
   const std::vector<glm::dvec2>& lassoCorners() const { return lasso_; }
   glm::dvec2 cursor() const { return cursor_; }
   glm::dvec2 pressPosition() const { return press_; }
@@ -69,6 +88,8 @@ class ToolController {
   void closeLasso(int mods);
   void finishHandleBox();
   bool beginMove();
+  bool beginGizmo(int mods);
+  void dragGizmo();
   bool shift(int mods) const;
   bool control(int mods) const;
 
@@ -87,6 +108,9 @@ class ToolController {
   int moveGroup_ = -1;
   glm::dvec3 moveAnchor_{0.0};
   Eigen::Vector3d moveStart_ = Eigen::Vector3d::Zero();
+  int gizmoAxis_ = -1;
+  Gizmo gizmoAtPress_;
+  double turnStart_ = 0;
   EditState before_;
   arap::Positions poseBefore_;
 };

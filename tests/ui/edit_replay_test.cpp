@@ -99,12 +99,15 @@ TEST(EditReplay, DragMatchesDeformAndUndoRestores) {
   s.button("release");
   s.key("C", "release");
   ++s.frame;
-  // Drag the front vertex at the tube's end 80 px up, in four steps.
+  // Drag the upper front vertex of the tube's end ring 80 px up, in four steps (clear of the
+  // gizmo's arrows, which run right and up from the group's centre).
   Eigen::Index grab = 0;
-  for (Eigen::Index v = 0; v < tube.positions.rows(); ++v)
-    if (tube.positions(v, 2) > 0.24 && tube.positions(v, 0) > tube.positions(grab, 0) - 1e-9 &&
-        tube.positions(v, 2) >= tube.positions(grab, 2) - 1e-9)
-      grab = v;
+  double best = 1e9;
+  for (Eigen::Index v = 0; v < tube.positions.rows(); ++v) {
+    if (tube.positions(v, 0) < 0.999) continue;
+    const double d = std::hypot(tube.positions(v, 1) - 0.1768, tube.positions(v, 2) - 0.1768);
+    if (d < best) best = d, grab = v;
+  }
   const glm::dvec2 g = px(row(tube.positions, grab));
   s.file("save_mesh", dir / "before.obj");
   s.move(g);
@@ -147,7 +150,7 @@ TEST(EditReplay, DragMatchesDeformAndUndoRestores) {
   for (auto v : scenario->constraints.fixed)
     EXPECT_EQ(edited->positions.row(v), tube.positions.row(v)) << v;
   // Undo of the drag puts the pose back exactly.
-  EXPECT_EQ(test::readText(dir / "undone.obj"), test::readText(dir / "before.obj"));
+  EXPECT_TRUE(test::readText(dir / "undone.obj") == test::readText(dir / "before.obj"));
 }
 
 TEST(EditReplay, ScreenshotMatchesGolden) {

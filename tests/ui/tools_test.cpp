@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "arap/scenario.hpp"
+#include "engine/ui/edit_state.hpp"
 #include "engine/ui/selection.hpp"
 #include "engine/ui/tools.hpp"
 
@@ -142,6 +143,39 @@ TEST(Tools, LassoHandlesAndDrag) {
   tools.onKey(GLFW_KEY_Z, GLFW_PRESS, GLFW_MOD_CONTROL);
   tools.onKey(GLFW_KEY_Z, GLFW_PRESS, GLFW_MOD_CONTROL | GLFW_MOD_SHIFT);
   EXPECT_EQ(host.commits.back(), "redo");
+}
+
+TEST(Tools, GizmoMovesAlongAndTurnsAboutAnAxis) {
+  FakeHost host;
+  ToolController tools(host);
+  EXPECT_FALSE(tools.gizmo().visible);
+  const std::vector<std::uint32_t> ids = {0, 1, 2};
+  addToCurrentHandle(host.state(), ids, host.rest().positions);
+  const Gizmo g = tools.gizmo();
+  ASSERT_TRUE(g.visible);
+  EXPECT_NEAR(glm::length(g.tipPx[0] - g.centerPx), ToolController::kGizmoPixels, 2.0);
+  // Drag the x arrow 40 px to the right: half an arrow along +x.
+  const glm::dvec2 onX = 0.5 * (g.centerPx + g.tipPx[0]);
+  tools.onCursor(onX.x, onX.y);
+  tools.onMouseButton(GLFW_MOUSE_BUTTON_LEFT, GLFW_PRESS, 0);
+  EXPECT_EQ(tools.mode(), ToolMode::GizmoMove);
+  tools.onCursor(onX.x + 40, onX.y);
+  tools.onMouseButton(GLFW_MOUSE_BUTTON_LEFT, GLFW_RELEASE, 0);
+  const auto& t = host.state().handles[0].transform;
+  EXPECT_NEAR(t.translate.x(), 0.5 * g.length, 1e-9);
+  EXPECT_EQ(t.translate.y(), 0.0);
+  EXPECT_EQ(t.translate.z(), 0.0);
+  // Shift-drag on the y arrow turns about y.
+  const Gizmo g2 = tools.gizmo();
+  const glm::dvec2 onY = 0.5 * (g2.centerPx + g2.tipPx[1]);
+  tools.onCursor(onY.x, onY.y);
+  tools.onMouseButton(GLFW_MOUSE_BUTTON_LEFT, GLFW_PRESS, GLFW_MOD_SHIFT);
+  EXPECT_EQ(tools.mode(), ToolMode::GizmoTurn);
+  tools.onCursor(onY.x + 60, onY.y);
+  tools.onMouseButton(GLFW_MOUSE_BUTTON_LEFT, GLFW_RELEASE, 0);
+  EXPECT_EQ(t.axis, Eigen::Vector3d::UnitY());
+  EXPECT_DOUBLE_EQ(t.degrees, 30.0);
+  EXPECT_EQ(host.commits, (std::vector<std::string>{"move handle", "turn handle"}));
 }
 
 TEST(Tools, EscapeDropsALassoAndTwoCornersDoNothing) {
