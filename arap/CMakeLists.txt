@@ -5,7 +5,7 @@ target_include_directories(arap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(arap_core
   PUBLIC Eigen3::Eigen
-  PRIVATE arap_warnings OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
+  PRIVATE arap_warnings Threads::Threads nlohmann_json::nlohmann_json
           tinyobjloader::tinyobjloader assimp::assimp)
 if(ARAP_HAVE_CHOLMOD)
   target_link_libraries(arap_core PRIVATE cholmod_lib)

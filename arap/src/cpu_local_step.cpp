@@ -1,16 +1,21 @@
 // The CPU local step: covariance, rotation fit and right-hand side, in parallel over vertices.
-#include <omp.h>
-
 #include <vector>
 
 #include "arap/local_step.hpp"
+#include "parallel.hpp"
 
 namespace arap {
 
 namespace {
 
-// Below this many vertices, waking threads costs more than the work.
-constexpr std::int64_t kParallelMin = 4096;
+// Vertices per chunk of the parallel loops; meshes of one chunk run on the calling thread.
+constexpr std::int64_t kChunk = 2048;
+
+template <class F>
+void forChunks(std::int64_t n, F&& body) {
+  detail::ThreadPool::shared().forChunks(
+      n, kChunk, [&](std::int64_t begin, std::int64_t end, unsigned) { body(begin, end); });
+}
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
@@ -41,27 +46,36 @@ class CpuLocalStep final : public LocalStep {
     Rotations& rot = out.rotations ? *out.rotations : scratch_;
     rot.resize(n, 9);
     const bool spokes = model_.energyType == EnergyType::Spokes;
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::int64_t i = 0; i < n; ++i) {
-      const auto v = static_cast<std::uint32_t>(i);
-      const Mat3 s = spokes ? spokesCovariance(v, current) : rimsCovariance(v, current);
-      // The previous fit's singular vectors are a close guess: fewer Jacobi sweeps.
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rot.row(i).data()) =
-          closestRotation(s, bases_[v]);
-    }
-    if (out.rhs) out.rhs->resize(n, 3);
-    double energy = 0;
-#pragma omp parallel for schedule(static) reduction(+ : energy) if (n >= kParallelMin)
-    for (std::int64_t i = 0; i < n; ++i) {
-      const auto v = static_cast<std::uint32_t>(i);
-      if (spokes) {
-        energy += spokesRhsAndEnergy(v, current, rot, out.rhs);
-      } else {
-        if (out.rhs) out.rhs->row(i) = rimsRhs(v, rot).transpose();
-        if (out.energy) energy += rimsEnergy(v, current, rotationAt(rot, v));
+    forChunks(n, [&](std::int64_t begin, std::int64_t end) {
+      for (std::int64_t i = begin; i < end; ++i) {
+        const auto v = static_cast<std::uint32_t>(i);
+        const Mat3 s = spokes ? spokesCovariance(v, current) : rimsCovariance(v, current);
+        // The previous fit's singular vectors are a close guess: fewer Jacobi sweeps.
+        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rot.row(i).data()) =
+            closestRotation(s, bases_[v]);
       }
+    });
+    if (out.rhs) out.rhs->resize(n, 3);
+    // One partial sum per chunk, added in order: the energy does not depend on scheduling.
+    chunkEnergy_.assign(static_cast<std::size_t>((n + kChunk - 1) / kChunk), 0.0);
+    forChunks(n, [&](std::int64_t begin, std::int64_t end) {
+      double energy = 0;
+      for (std::int64_t i = begin; i < end; ++i) {
+        const auto v = static_cast<std::uint32_t>(i);
+        if (spokes) {
+          energy += spokesRhsAndEnergy(v, current, rot, out.rhs);
+        } else {
+          if (out.rhs) out.rhs->row(i) = rimsRhs(v, rot).transpose();
+          if (out.energy) energy += rimsEnergy(v, current, rotationAt(rot, v));
+        }
+      }
+      chunkEnergy_[static_cast<std::size_t>(begin / kChunk)] = energy;
+    });
+    if (out.energy) {
+      double energy = 0;
+      for (double e : chunkEnergy_) energy += e;
+      *out.energy = energy;
     }
-    if (out.energy) *out.energy = energy;
   }
 
  private:
@@ -145,6 +159,7 @@ class CpuLocalStep final : public LocalStep {
   std::vector<Vec3> restEdges_;  // aligned with topology.neighbors
   std::vector<Mat3> bases_;      // #V: right singular vectors of the last fit
   Rotations scratch_;
+  std::vector<double> chunkEnergy_;
 };
 
 }  // namespace

@@ -5,7 +5,6 @@
 #include <iostream>
 #include <thread>
 
-#include <omp.h>
 #include <nlohmann/json.hpp>
 
 #include "arap/deformer.hpp"
@@ -83,7 +82,7 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                         {"energy_type", std::string(arap::toString(energy))},
                         {"backend", choice->name},
                         {"solver", system->solverName()},
-                        {"threads", omp_get_max_threads()},
+                        {"threads", std::thread::hardware_concurrency()},
                         {"model_ms", modelMs},
                         {"system_build_ms", median(buildMs)},
                         {"factorize_ms", median(factorMs)},
