@@ -1,4 +1,4 @@
-# gpu_bench: the local step on the GPU, the CPU (OpenMP) and a scalar single-thread loop, and
+# gpu_bench: the local step on the GPU, the CPU (thread pool) and a scalar single-thread loop, and
 # whole iterations, printed as JSON.
 if(NOT DEFINED ARAP_SHARED_DIR)
   set(ARAP_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared)
