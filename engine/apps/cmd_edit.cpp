@@ -20,7 +20,6 @@ struct EditArgs {
   std::string window;
   std::string backend = "cpu";
   int iterations = 4;
-  int msaa = 4;
   bool vsync = false;
   bool validation = false;
 };
@@ -45,7 +44,6 @@ int runEdit(const EditArgs& args) {
   options.profile = args.profile;
   options.iterationsPerFrame = args.iterations;
   options.vsync = args.vsync;
-  options.msaa = args.msaa;
   options.validation = args.validation;
   if (args.backend != "cpu" && args.backend != "gpu" && args.backend != "auto")
     return badInput("--backend must be cpu, gpu or auto");
@@ -74,8 +72,6 @@ void registerEdit(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--backend", args->backend, "local step: cpu, gpu or auto");
   cmd->add_option("--iterations", args->iterations, "iterations per frame")
       ->check(CLI::Range(0, 1000));
-  cmd->add_option("--msaa", args->msaa, "samples of the scene pass: 2, 4 or 8 (default 4)")
-      ->check(CLI::IsMember({2, 4, 8}));
   cmd->add_flag("--vsync", args->vsync, "FIFO presentation instead of MAILBOX");
   cmd->add_flag("--validation", args->validation, "Vulkan validation layer");
   cmd->callback([args, &runner] { runner.run = [args] { return runEdit(*args); }; });

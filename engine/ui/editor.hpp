@@ -20,7 +20,6 @@ struct EditorOptions {
   bool windowGiven = false;     // --window overrides the script's size
   std::string backend = "cpu";  // local step: cpu, gpu or auto
   int iterationsPerFrame = 4;
-  int msaa = 4;             // samples of the scene pass: 2, 4 or 8
   bool vsync = false;       // FIFO instead of MAILBOX
   bool validation = false;  // Vulkan validation layer
 };

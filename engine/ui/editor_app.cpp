@@ -110,6 +110,7 @@ arap::Result<void> EditorApp::loadInput() {
 }
 
 arap::Result<void> EditorApp::createWindowAndDevice() {
+  glfw_.emplace();
   if (!glfwVulkanSupported()) return arap::makeError("GLFW finds no Vulkan loader");
   glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
   glfwWindowHint(GLFW_RESIZABLE, script_ ? GLFW_FALSE : GLFW_TRUE);
@@ -146,9 +147,6 @@ arap::Result<void> EditorApp::createWindowAndDevice() {
   ro.outputFormat = surfaceFormat_.format;
   ro.outputLayout = vk::ImageLayout::ePresentSrcKHR;
   ro.framesInFlight = 1;
-  ro.samples = options_.msaa >= 8   ? vk::SampleCountFlagBits::e8
-               : options_.msaa <= 2 ? vk::SampleCountFlagBits::e2
-                                    : vk::SampleCountFlagBits::e4;
   renderer_ = std::make_unique<render::Renderer>(*context_, ro);
 
   const auto& device = context_->device();

@@ -123,7 +123,7 @@ class EditorApp final : public ToolHost {
 
   // Declared in creation order; destroyed in reverse (ImGui and the swapchain before the
   // device, the surface before the window, the window before glfwTerminate).
-  GlfwSession glfw_;
+  std::optional<GlfwSession> glfw_;  // started once the input has loaded
   std::unique_ptr<GLFWwindow, WindowDeleter> window_;
   std::unique_ptr<gpu::Context> context_;
   vk::raii::SurfaceKHR surface_ = nullptr;

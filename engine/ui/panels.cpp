@@ -23,6 +23,12 @@ void place(float x, float y, float w, float h) {
   ImGui::SetNextWindowSize({w, h}, ImGuiCond_Always);
 }
 
+/// A column of fixed width as tall as its content (less to draw than a full-height one).
+void placeColumn(float x, float maxHeight) {
+  ImGui::SetNextWindowPos({x, 0}, ImGuiCond_Always);
+  ImGui::SetNextWindowSizeConstraints({kColumn, 0}, {kColumn, maxHeight});
+}
+
 const char* kEnergies[] = {"spokes", "spokes_and_rims"};
 const char* kWeights[] = {"cotan", "cotan_clamped", "uniform"};
 const char* kBackends[] = {"cpu", "gpu"};
@@ -57,8 +63,8 @@ void EditorApp::drawPanels() {
   const float w = float(camera_.width);
   const float h = float(camera_.height);
 
-  place(0, 0, kColumn, h);
-  ImGui::Begin("Toolbox", nullptr, kFixed);
+  placeColumn(0, h);
+  ImGui::Begin("Toolbox", nullptr, kFixed | ImGuiWindowFlags_AlwaysAutoResize);
   ImGui::PushItemWidth(118);
   ImGui::Text("%zu vertices, %zu faces", model_->rest.vertexCount(), model_->rest.faceCount());
   ImGui::SliderInt("iter/frame", &options_.iterationsPerFrame, 0, 32);
@@ -130,8 +136,8 @@ void EditorApp::drawPanels() {
       "right drag orbit, middle pan, wheel zoom, WASD fly, F home, Ctrl+Z undo, TAB panels");
   ImGui::End();
 
-  place(w - kColumn, 0, kColumn, h);
-  ImGui::Begin("Profiler", nullptr, kFixed);
+  placeColumn(w - kColumn, h);
+  ImGui::Begin("Profiler", nullptr, kFixed | ImGuiWindowFlags_AlwaysAutoResize);
   const double frameMs = frameHistory_.empty() ? 0.0 : double(frameHistory_.back());
   ImGui::Text("frame %.1f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
   ImGui::Text("%s", local_->name().c_str());

@@ -270,3 +270,21 @@ TEST(EditReplay, RecordWritesTheEventsItWasGiven) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(EditCli, BadInputExitsWithTwoAndOneLine) {
+  auto missing = test::runCli("edit /nonexistent/mesh.obj");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("error: /nonexistent/mesh.obj"), std::string::npos) << missing.err;
+  auto window = test::runCli("edit --window 12x");
+  EXPECT_EQ(window.status, 2);
+  EXPECT_NE(window.err.find("--window"), std::string::npos) << window.err;
+  test::TempDir dir;
+  test::writeText(dir / "bad.json", R"({"events":[{"frame":0,"type":"jump"}]})");
+  auto script = test::runCli("edit --replay '" + (dir / "bad.json").string() + "'");
+  EXPECT_EQ(script.status, 2);
+  EXPECT_NE(script.err.find("unknown type \"jump\""), std::string::npos) << script.err;
+}
+
+}  // namespace
