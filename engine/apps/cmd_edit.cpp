@@ -20,7 +20,7 @@ struct EditArgs {
   std::string window;
   std::string backend = "cpu";
   int iterations = 4;
-  bool vsync = false;
+  std::string present;
   bool validation = false;
 };
 
@@ -43,7 +43,9 @@ int runEdit(const EditArgs& args) {
   options.record = args.record;
   options.profile = args.profile;
   options.iterationsPerFrame = args.iterations;
-  options.vsync = args.vsync;
+  if (!args.present.empty() && args.present != "fifo" && args.present != "mailbox")
+    return badInput("--present must be fifo or mailbox");
+  options.present = args.present;
   options.validation = args.validation;
   if (args.backend != "cpu" && args.backend != "gpu" && args.backend != "auto")
     return badInput("--backend must be cpu, gpu or auto");
@@ -72,7 +74,8 @@ void registerEdit(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--backend", args->backend, "local step: cpu, gpu or auto");
   cmd->add_option("--iterations", args->iterations, "iterations per frame")
       ->check(CLI::Range(0, 1000));
-  cmd->add_flag("--vsync", args->vsync, "FIFO presentation instead of MAILBOX");
+  cmd->add_option("--present", args->present,
+                  "fifo or mailbox (default: fifo in a session, mailbox in a replay)");
   cmd->add_flag("--validation", args->validation, "Vulkan validation layer");
   cmd->callback([args, &runner] { runner.run = [args] { return runEdit(*args); }; });
 }

@@ -20,7 +20,8 @@ struct EditorOptions {
   bool windowGiven = false;     // --window overrides the script's size
   std::string backend = "cpu";  // local step: cpu, gpu or auto
   int iterationsPerFrame = 4;
-  bool vsync = false;       // FIFO instead of MAILBOX
+  /// "fifo", "mailbox", or empty: FIFO for a person (no busy loop), MAILBOX for a replay.
+  std::string present;
   bool validation = false;  // Vulkan validation layer
 };
 

@@ -214,6 +214,11 @@ void EditorApp::initImGui() {
   ImGui_ImplVulkan_DestroyFontUploadObjects();
 }
 
+bool EditorApp::vsync() const {
+  if (options_.present.empty()) return !script_;
+  return options_.present == "fifo";
+}
+
 void EditorApp::recreateSwapchain() {
   int w = 0, h = 0;
   glfwGetFramebufferSize(window_.get(), &w, &h);
@@ -223,8 +228,8 @@ void EditorApp::recreateSwapchain() {
   }
   context_->device().waitIdle();
   auto next = std::make_unique<Swapchain>(*context_, *renderer_, *surface_, surfaceFormat_,
-                                          vk::Extent2D{std::uint32_t(w), std::uint32_t(h)},
-                                          options_.vsync, swapchain_.get());
+                                          vk::Extent2D{std::uint32_t(w), std::uint32_t(h)}, vsync(),
+                                          swapchain_.get());
   swapchain_ = std::move(next);
   camera_.width = swapchain_->extent().width;
   camera_.height = swapchain_->extent().height;

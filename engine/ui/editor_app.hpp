@@ -97,6 +97,7 @@ class EditorApp final : public ToolHost {
   arap::Result<void> makeSolver(const std::string& backend);
   void initImGui();
   void recreateSwapchain();
+  bool vsync() const;
   bool wantsMouse(double x, double y) const;
   void record(InputEvent event);
   void dispatch(const InputEvent& event);

@@ -127,6 +127,7 @@ TEST(EditReplay, DragMatchesDeformAndUndoRestores) {
   test::writeText(dir / "script.json", s.json(w, h));
 
   auto r = runEditor("--replay '" + (dir / "script.json").string() + "'");
+  if (r.err == "no xvfb-run") GTEST_SKIP() << "no DISPLAY and no xvfb-run";
   ASSERT_EQ(r.status, 0) << r.err;
 
   auto scenario = arap::loadScenario(dir / "edited.json");
@@ -172,6 +173,7 @@ TEST(EditReplay, ScreenshotMatchesGolden) {
   s.events.push_back({{"frame", s.frame}, {"type", "quit"}});
   test::writeText(dir / "script.json", s.json(w, h));
   auto r = runEditor("--replay '" + (dir / "script.json").string() + "'");
+  if (r.err == "no xvfb-run") GTEST_SKIP() << "no DISPLAY and no xvfb-run";
   ASSERT_EQ(r.status, 0) << r.err;
 
   auto shot = engine::render::readPng(dir / "shot.png");
@@ -224,6 +226,7 @@ TEST(EditReplay, ScenarioOpensAndSolvesLikeDeform) {
   args += scenario.string();
   args += "'";
   auto r = runEditor(args);
+  if (r.err == "no xvfb-run") GTEST_SKIP() << "no DISPLAY and no xvfb-run";
   ASSERT_EQ(r.status, 0) << r.err;
   auto d = test::runCli("deform '" + scenario.string() + "' --backend cpu --iterations 300 -o '" +
                         (dir / "ref.obj").string() + "'");
@@ -250,6 +253,7 @@ TEST(EditReplay, RecordWritesTheEventsItWasGiven) {
   test::writeText(dir / "script.json", s.json(320, 200));
   auto r = runEditor("--replay '" + (dir / "script.json").string() + "' --record '" +
                      (dir / "recorded.json").string() + "'");
+  if (r.err == "no xvfb-run") GTEST_SKIP() << "no DISPLAY and no xvfb-run";
   ASSERT_EQ(r.status, 0) << r.err;
   auto given = engine::ui::loadScript(dir / "script.json");
   auto recorded = engine::ui::loadScript(dir / "recorded.json");
