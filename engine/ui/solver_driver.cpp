@@ -56,24 +56,29 @@ void SolverDriver::poll(bool wait) {
   if (!pending_.valid()) return;
   if (!wait && pending_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
   auto built = pending_.get();
+  const bool anyWanted =
+      std::any_of(wantedMask_.begin(), wantedMask_.end(), [](auto m) { return m != 0; });
+  if (pendingMask_ != wantedMask_) {
+    // The constrained set changed while this one was being built: drop it. The installed
+    // system keeps serving (it may even be the wanted one again).
+    if (anyWanted && !(wantedMask_ == installedMask_ && deformer_.system())) {
+      startBuild(wanted_, wantedMask_);
+      if (wait) poll(true);
+    }
+    return;
+  }
   if (!built) {
     status_ = built.error().message;
-    installedMask_.clear();
-  } else {
-    ++builds_;
-    installedMask_ = pendingMask_;
-    deformer_.setSystem(std::move(built.value()), pendingConstraints_);
+    following_ = false;
+    return;
   }
-  if (wantedMask_ == installedMask_ && built) {
-    deformer_.setTargets(wanted_);
-    following_ = true;
-    if (pendingPose_) deformer_.setPositions(*pendingPose_);
-    pendingPose_.reset();
-  } else if (!wantedMask_.empty() && wantedMask_ != pendingMask_ &&
-             std::any_of(wantedMask_.begin(), wantedMask_.end(), [](auto m) { return m != 0; })) {
-    startBuild(wanted_, wantedMask_);
-    if (wait) poll(true);
-  }
+  ++builds_;
+  installedMask_ = pendingMask_;
+  deformer_.setSystem(std::move(built.value()), wanted_);
+  following_ = true;
+  status_.clear();
+  if (pendingPose_) deformer_.setPositions(*pendingPose_);
+  pendingPose_.reset();
 }
 
 StepStats SolverDriver::step(int iterations, double tolerance) {

@@ -75,6 +75,22 @@ TEST(SolverDriver, RestoredPoseSurvivesTheRebuild) {
   EXPECT_EQ(driver.positions(), pose);
 }
 
+TEST(SolverDriver, ABuildOvertakenByAnotherEditIsDropped) {
+  Fixture f;
+  SolverDriver driver(f.model, *f.local);
+  driver.setConstraints(f.bend(0.2));
+  driver.poll(true);
+  driver.setConstraints(f.bend(0.2, -0.5));  // starts a build...
+  driver.setConstraints(f.bend(0.25));       // ...then back to the installed set
+  EXPECT_TRUE(driver.following());
+  driver.poll(true);  // the stale build is dropped, not installed
+  EXPECT_EQ(driver.builds(), 1);
+  EXPECT_TRUE(driver.following());
+  driver.step(3);
+  const auto handle = f.bend(0.25).handles[0].vertices[0];
+  EXPECT_NEAR(driver.positions()(handle, 1), f.model.rest.positions(handle, 1) + 0.25, 1e-12);
+}
+
 TEST(SolverDriver, RefusedSystemIsReported) {
   Fixture f;
   SolverDriver driver(f.model, *f.local);
