@@ -22,6 +22,61 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 // Free vertices below which Auto takes CHOLMOD's simplicial factorization (see build()).
 constexpr Eigen::Index kSimplicialBelow = 40000;
 
+// Bins (row, col) entries of an n × n matrix on a grid for System::matrixPattern().
+class PatternBinner {
+ public:
+  explicit PatternBinner(Eigen::Index n) : n_(std::max<Eigen::Index>(n, 1)) {
+    image_.size = static_cast<int>(std::min<Eigen::Index>(128, n_));
+    image_.counts.assign(static_cast<std::size_t>(image_.size) * image_.size, 0);
+  }
+  void add(Eigen::Index row, Eigen::Index col) {
+    const auto r = static_cast<std::size_t>(row * image_.size / n_);
+    const auto c = static_cast<std::size_t>(col * image_.size / n_);
+    ++image_.counts[r * static_cast<std::size_t>(image_.size) + c];
+  }
+  SparsityImage take() { return std::move(image_); }
+
+ private:
+  Eigen::Index n_;
+  SparsityImage image_;
+};
+
+SparsityImage patternOf(const SparseMatrix& m) {
+  PatternBinner bin(m.rows());
+  for (Eigen::Index col = 0; col < m.outerSize(); ++col)
+    for (SparseMatrix::InnerIterator it(m, col); it; ++it) bin.add(it.row(), it.col());
+  return bin.take();
+}
+
+#ifdef ARAP_HAVE_CHOLMOD
+// Eigen keeps CHOLMOD's factor to itself; this exposes it to read the factor's pattern.
+template <class Base>
+struct ExposeFactor : Base {
+  const cholmod_factor* factor() const { return this->m_cholmodFactor; }
+};
+
+SparsityImage patternOf(const cholmod_factor& f) {
+  PatternBinner bin(static_cast<Eigen::Index>(f.n));
+  if (f.is_super) {
+    const auto* super = static_cast<const int*>(f.super);
+    const auto* pi = static_cast<const int*>(f.pi);
+    const auto* rows = static_cast<const int*>(f.s);
+    for (std::size_t k = 0; k < f.nsuper; ++k)
+      for (int col = super[k]; col < super[k + 1]; ++col)
+        for (int r = pi[k]; r < pi[k + 1]; ++r)
+          if (rows[r] >= col) bin.add(rows[r], col);
+  } else {
+    const auto* p = static_cast<const int*>(f.p);
+    const auto* rows = static_cast<const int*>(f.i);
+    const auto* nz = static_cast<const int*>(f.nz);
+    for (std::size_t col = 0; col < f.n; ++col)
+      for (int r = p[col]; r < p[col] + nz[col]; ++r)
+        bin.add(rows[r], static_cast<Eigen::Index>(col));
+  }
+  return bin.take();
+}
+#endif
+
 double msSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -47,11 +102,13 @@ class FactoredSystem final : public System {
                        " failed); negative cotangent weights can cause this: try cotan_clamped");
     factorizeMs_ = msSince(start);
     matrixNonZeros_ = static_cast<std::size_t>(lff.nonZeros());
+    matrixPattern_ = patternOf(lff);
     return {};
   }
 
   Solver& solver() { return solver_; }
   void setFactorNonZeros(std::size_t nnz) { factorNonZeros_ = nnz; }
+  void setFactorPattern(SparsityImage image) { factorPattern_ = std::move(image); }
 
   void solve(const Positions& rhs, Positions& positions) const override {
     const auto nf = static_cast<Eigen::Index>(freeVertices_.size());
@@ -160,15 +217,19 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
       auto system = std::make_shared<FactoredSystem<Solver>>(
           std::move(freeVertices), std::move(mask), std::move(freeIndex), std::move(lfc), name);
       auto result = finish(system);
-      if (result.ok())
+      if (result.ok()) {
         system->setFactorNonZeros(static_cast<std::size_t>(system->solver().cholmod().lnz));
+        system->setFactorPattern(patternOf(*system->solver().factor()));
+      }
       return result;
     };
     if (simplicial)
-      return build(std::type_identity<Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower>>{},
+      return build(std::type_identity<
+                       ExposeFactor<Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower>>>{},
                    "cholmod-simplicial");
-    return build(std::type_identity<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>{},
-                 "cholmod-supernodal");
+    return build(
+        std::type_identity<ExposeFactor<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>>{},
+        "cholmod-supernodal");
   }
 #else
   if (kind == SolverKind::Cholmod || kind == SolverKind::CholmodSimplicial)
@@ -181,8 +242,9 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
                                                        "eigen-simplicial-ldlt");
   auto result = finish(system);
   if (result.ok()) {
-    system->setFactorNonZeros(
-        static_cast<std::size_t>(system->solver().matrixL().nestedExpression().nonZeros()));
+    const SparseMatrix factorL = system->solver().matrixL();
+    system->setFactorNonZeros(static_cast<std::size_t>(factorL.nonZeros()));
+    system->setFactorPattern(patternOf(factorL));
     // LDLᵀ succeeds on indefinite matrices: require a positive D, as Cholesky would.
     if ((system->solver().vectorD().array() <= 0).any())
       return makeError(

@@ -3,6 +3,8 @@
 //   tutorial  top strip,    x ∈ [232, w − 232], y ∈ [0, 70], translucent, clicks pass through
 //   profiler  right column, x ∈ [w − 230, w]
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include <imgui.h>
@@ -14,6 +16,35 @@ namespace engine::ui {
 namespace {
 
 constexpr float kColumn = 230.0f;
+
+// A sparsity pattern as a square of `side` pixels: dark where the matrix has non-zeros, darker
+// where it has more. Cells are merged down to at most 64 × 64 rectangles per frame.
+void drawSparsity(const arap::SparsityImage& image, float side) {
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  draw->AddRectFilled(origin, {origin.x + side, origin.y + side}, IM_COL32(250, 250, 250, 255));
+  if (image.size > 0) {
+    const int merge = std::max(1, image.size / 64);
+    const int cells = (image.size + merge - 1) / merge;
+    const float cell = side / float(cells);
+    std::uint32_t peak = 1;
+    for (auto c : image.counts) peak = std::max(peak, c);
+    for (int r = 0; r < cells; ++r)
+      for (int c = 0; c < cells; ++c) {
+        std::uint32_t count = 0;
+        for (int rr = r * merge; rr < std::min(image.size, (r + 1) * merge); ++rr)
+          for (int cc = c * merge; cc < std::min(image.size, (c + 1) * merge); ++cc)
+            count += image.counts[std::size_t(rr) * std::size_t(image.size) + std::size_t(cc)];
+        if (count == 0) continue;
+        const float density = std::min(1.0f, float(count) / float(peak) * float(merge * merge));
+        const auto shade = static_cast<int>(170.0f * (1.0f - std::sqrt(density)));
+        const ImVec2 a{origin.x + c * cell, origin.y + r * cell};
+        draw->AddRectFilled(a, {a.x + std::max(cell, 1.0f), a.y + std::max(cell, 1.0f)},
+                            IM_COL32(shade, shade, shade + 60, 255));
+      }
+  }
+  ImGui::Dummy({side, side});
+}
 constexpr float kStrip = 70.0f;
 constexpr ImGuiWindowFlags kFixed =
     ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse;
@@ -157,6 +188,14 @@ void EditorApp::drawPanels() {
     ImGui::PlotLines("##energy", energyHistory_.data(), int(energyHistory_.size()), 0, "energy",
                      FLT_MAX, FLT_MAX, {kColumn - 16, 80});
   ImGui::Text("undo: %zu/%zu %s", undo_.position(), undo_.size(), undo_.undoName().c_str());
+  if (const arap::System* system = solver_->system()) {
+    // The seed's view of the system: L_ff before factorization, and the factor L after.
+    ImGui::Text("L_ff %zu nz   L %zu nz", system->matrixNonZeros(), system->factorNonZeros());
+    const float side = (kColumn - 24) / 2;
+    drawSparsity(system->matrixPattern(), side);
+    ImGui::SameLine();
+    drawSparsity(system->factorPattern(), side);
+  }
   ImGui::End();
 }
 

@@ -245,3 +245,34 @@ TEST(Deformer, ToleranceStopsEarly) {
 }
 
 }  // namespace
+
+namespace {
+
+std::uint64_t total(const arap::SparsityImage& image) {
+  std::uint64_t sum = 0;
+  for (auto c : image.counts) sum += c;
+  return sum;
+}
+
+// The patterns shown by the editor count every non-zero of L_ff (lower triangle) and of L.
+TEST(System, SparsityPatternsCountEveryNonZero) {
+  const auto tube = arap::makeTube(16, 8);
+  const auto bend = arap::makeBendScenario(tube);
+  const auto model = arap::buildModel(tube, WeightType::Uniform, EnergyType::Spokes);
+  const auto mask = bend.constraints.constrainedMask(tube.vertexCount());
+  for (auto kind :
+       {arap::SolverKind::Eigen, arap::SolverKind::Cholmod, arap::SolverKind::CholmodSimplicial}) {
+    auto system = arap::System::build(model, mask, kind);
+    if (!system.ok()) continue;  // a build without CHOLMOD
+    const auto& matrix = (*system)->matrixPattern();
+    const auto& factor = (*system)->factorPattern();
+    ASSERT_EQ(matrix.counts.size(), std::size_t(matrix.size) * matrix.size);
+    EXPECT_EQ(total(matrix), (*system)->matrixNonZeros()) << (*system)->solverName();
+    EXPECT_GE(total(factor), (*system)->matrixNonZeros()) << (*system)->solverName();  // fill-in
+    // Lower triangular: nothing above the diagonal cells.
+    for (int r = 0; r < matrix.size; ++r)
+      for (int c = r + 1; c < matrix.size; ++c) EXPECT_EQ(matrix.counts[r * matrix.size + c], 0u);
+  }
+}
+
+}  // namespace

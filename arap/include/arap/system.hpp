@@ -17,6 +17,13 @@ namespace arap {
 /// otherwise (logged once). Cholmod forces the supernodal factorization.
 enum class SolverKind { Auto, Cholmod, CholmodSimplicial, Eigen };
 
+/// Where the non-zeros of a square sparse matrix fall, counted on a size × size grid
+/// (row-major, row 0 at the top), for showing a sparsity pattern.
+struct SparsityImage {
+  int size = 0;
+  std::vector<std::uint32_t> counts;  // size * size
+};
+
 class System {
  public:
   /// Builds L (from the model's weights), eliminates the constrained rows and columns, and
@@ -40,6 +47,10 @@ class System {
   /// Non-zeros of L_ff (lower triangle) and of its Cholesky factor.
   std::size_t matrixNonZeros() const { return matrixNonZeros_; }
   std::size_t factorNonZeros() const { return factorNonZeros_; }
+  /// L_ff (lower triangle, free vertices in vertex order) and its Cholesky factor L (in the
+  /// solver's fill-reducing order), binned on a grid of at most 128 × 128 cells.
+  const SparsityImage& matrixPattern() const { return matrixPattern_; }
+  const SparsityImage& factorPattern() const { return factorPattern_; }
 
  protected:
   std::vector<std::uint32_t> freeVertices_;  // free index → vertex
@@ -48,6 +59,8 @@ class System {
   double factorizeMs_ = 0;
   std::size_t matrixNonZeros_ = 0;
   std::size_t factorNonZeros_ = 0;
+  SparsityImage matrixPattern_;
+  SparsityImage factorPattern_;
 };
 
 }  // namespace arap
