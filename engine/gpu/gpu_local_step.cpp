@@ -74,6 +74,7 @@ struct GpuLocalStep::Impl {
   void createPipelines();
   void recordFit(const vk::raii::CommandBuffer& cmd, bool energy) const;
   void recordPublish(const vk::raii::CommandBuffer& cmd) const;
+  void recordPositionsUpload(const vk::raii::CommandBuffer& cmd) const;
   void submitAndWait(const vk::raii::CommandBuffer& cmd) const;
   float* positionsTarget() const;
   const float* result(std::uint32_t binding) const;
@@ -202,6 +203,21 @@ void GpuLocalStep::Impl::createPipelines() {
   fence = vk::raii::Fence(device, vk::FenceCreateInfo());
 }
 
+// Waits for whatever earlier submissions did with these buffers, then copies the staged
+// positions in where the positions buffer is not host-visible.
+void GpuLocalStep::Impl::recordPositionsUpload(const vk::raii::CommandBuffer& cmd) const {
+  using Stage = vk::PipelineStageFlagBits;
+  using Access = vk::AccessFlagBits;
+  memoryBarrier(cmd, Stage::eAllCommands, Access::eMemoryWrite, Stage::eAllCommands,
+                Access::eMemoryRead | Access::eMemoryWrite);
+  if (staged()) {
+    cmd.copyBuffer(positionsStaging->handle(), buffer(sh::kBindPositions).handle(),
+                   vk::BufferCopy(0, 0, vertexCount * 12));
+    memoryBarrier(cmd, Stage::eTransfer, Access::eTransferWrite, Stage::eComputeShader,
+                  Access::eShaderRead);
+  }
+}
+
 void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool energy) const {
   using Stage = vk::PipelineStageFlagBits;
   using Access = vk::AccessFlagBits;
@@ -212,14 +228,7 @@ void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool ener
   queries->write(cmd, kStart, Stage::eTopOfPipe);
   // Whatever earlier submissions did with these buffers (the last fit, the renderer's draws)
   // is finished and visible before this one touches them.
-  memoryBarrier(cmd, Stage::eAllCommands, Access::eMemoryWrite, Stage::eAllCommands,
-                Access::eMemoryRead | Access::eMemoryWrite);
-  if (staged()) {
-    cmd.copyBuffer(positionsStaging->handle(), buffer(sh::kBindPositions).handle(),
-                   vk::BufferCopy(0, 0, vertexCount * 12));
-    memoryBarrier(cmd, Stage::eTransfer, Access::eTransferWrite, Stage::eComputeShader,
-                  Access::eShaderRead);
-  }
+  recordPositionsUpload(cmd);
   queries->write(cmd, kUploaded);
   cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout, 0, *descriptorSet, {});
   cmd.pushConstants<sh::LocalStepPush>(*pipelineLayout, vk::ShaderStageFlagBits::eCompute, 0, push);
@@ -254,14 +263,7 @@ void GpuLocalStep::Impl::recordPublish(const vk::raii::CommandBuffer& cmd) const
   using Access = vk::AccessFlagBits;
   const sh::LocalStepPush push{static_cast<std::uint32_t>(vertexCount), 0, 0, 0};
   cmd.begin(vk::CommandBufferBeginInfo());
-  memoryBarrier(cmd, Stage::eAllCommands, Access::eMemoryWrite, Stage::eAllCommands,
-                Access::eMemoryRead | Access::eMemoryWrite);
-  if (staged()) {
-    cmd.copyBuffer(positionsStaging->handle(), buffer(sh::kBindPositions).handle(),
-                   vk::BufferCopy(0, 0, vertexCount * 12));
-    memoryBarrier(cmd, Stage::eTransfer, Access::eTransferWrite, Stage::eComputeShader,
-                  Access::eShaderRead);
-  }
+  recordPositionsUpload(cmd);
   cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout, 0, *descriptorSet, {});
   cmd.pushConstants<sh::LocalStepPush>(*pipelineLayout, vk::ShaderStageFlagBits::eCompute, 0, push);
   cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *normalsPipeline);
