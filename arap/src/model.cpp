@@ -16,6 +16,7 @@ std::optional<WeightType> parseWeightType(std::string_view name) {
 std::optional<EnergyType> parseEnergyType(std::string_view name) {
   if (name == "spokes") return EnergyType::Spokes;
   if (name == "spokes_and_rims") return EnergyType::SpokesAndRims;
+  if (name == "sr_arap") return EnergyType::SrArap;
   return std::nullopt;
 }
 
@@ -32,7 +33,15 @@ std::string_view toString(WeightType type) {
 }
 
 std::string_view toString(EnergyType type) {
-  return type == EnergyType::Spokes ? "spokes" : "spokes_and_rims";
+  switch (type) {
+    case EnergyType::Spokes:
+      return "spokes";
+    case EnergyType::SpokesAndRims:
+      return "spokes_and_rims";
+    case EnergyType::SrArap:
+      return "sr_arap";
+  }
+  return "?";
 }
 
 void halfCotangents(const Positions& p, const Triangles& t, std::vector<double>& out) {
@@ -48,12 +57,36 @@ void halfCotangents(const Positions& p, const Triangles& t, std::vector<double>&
     }
 }
 
-ArapModel buildModel(Mesh rest, WeightType weights, EnergyType energy) {
+namespace {
+
+// c_i = α·A / |N(i)| (the smoothing coefficient of sr_arap, as CGAL's SRE_ARAP computes it).
+std::vector<double> rotationSmoothing(const Mesh& rest, const Topology& topo, double alpha) {
+  double area = 0;
+  for (Eigen::Index f = 0; f < rest.triangles.rows(); ++f) {
+    const Eigen::Vector3d a = rest.positions.row(rest.triangles(f, 0));
+    const Eigen::Vector3d b = rest.positions.row(rest.triangles(f, 1));
+    const Eigen::Vector3d c = rest.positions.row(rest.triangles(f, 2));
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  std::vector<double> out(topo.vertexCount(), 0.0);
+  for (std::uint32_t i = 0; i < out.size(); ++i)
+    if (topo.degree(i) > 0) out[i] = alpha * area / topo.degree(i);
+  return out;
+}
+
+}  // namespace
+
+ArapModel buildModel(Mesh rest, WeightType weights, EnergyType energy, double srAlpha) {
   ArapModel model;
   model.topology = buildTopology(rest.vertexCount(), rest.triangles);
   model.weightType = weights;
   model.energyType = energy;
   model.rest = std::move(rest);
+  if (energy == EnergyType::SrArap) {
+    model.srAlpha = srAlpha;
+    model.rotationSmoothing = rotationSmoothing(model.rest, model.topology, srAlpha);
+  }
+  const bool spokes = energy != EnergyType::SpokesAndRims;  // sr_arap has the spokes weights
   const Topology& topo = model.topology;
   const Triangles& tri = model.rest.triangles;
 
@@ -61,7 +94,7 @@ ArapModel buildModel(Mesh rest, WeightType weights, EnergyType energy) {
   if (weights != WeightType::Uniform) halfCotangents(model.rest.positions, tri, half);
 
   model.edgeWeights.assign(topo.neighbors.size(), 0.0);
-  if (energy == EnergyType::Spokes && weights == WeightType::Uniform) {
+  if (spokes && weights == WeightType::Uniform) {
     std::fill(model.edgeWeights.begin(), model.edgeWeights.end(), 1.0);
     return model;
   }
@@ -85,7 +118,7 @@ ArapModel buildModel(Mesh rest, WeightType weights, EnergyType energy) {
       model.edgeWeights[e] += corner[3 * f + k];
       model.edgeWeights[topo.reverse[e]] += corner[3 * f + k];
     }
-  if (energy == EnergyType::Spokes && weights == WeightType::CotanClamped)
+  if (spokes && weights == WeightType::CotanClamped)
     for (double& w : model.edgeWeights) w = std::max(0.0, w);
   if (energy == EnergyType::SpokesAndRims) model.cornerWeights = std::move(corner);
   return model;

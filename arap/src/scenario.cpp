@@ -70,8 +70,12 @@ Scenario parse(const json& doc) {
   s.mesh = mesh->get<std::string>();
   if (auto* e = member(doc, "energy")) {
     auto type = e->is_string() ? parseEnergyType(e->get<std::string>()) : std::nullopt;
-    if (!type) throw Bad{"unknown energy " + e->dump() + " (spokes or spokes_and_rims)"};
+    if (!type) throw Bad{"unknown energy " + e->dump() + " (spokes, spokes_and_rims or sr_arap)"};
     s.energy = *type;
+  }
+  if (auto* a = member(doc, "sr_alpha")) {
+    s.srAlpha = number(*a, "sr_alpha");
+    if (s.srAlpha < 0) throw Bad{"sr_alpha must be ≥ 0"};
   }
   if (auto* w = member(doc, "weights")) {
     auto type = w->is_string() ? parseWeightType(w->get<std::string>()) : std::nullopt;
@@ -150,6 +154,7 @@ std::string toJson(const Scenario& s) {
               {"fixed", s.constraints.fixed},
               {"handles", json::array()},
               {"iterations", s.iterations}};
+  if (s.energy == EnergyType::SrArap) doc["sr_alpha"] = s.srAlpha;
   for (const auto& h : s.constraints.handles)
     doc["handles"].push_back({{"vertices", h.vertices},
                               {"translate", v3(h.transform.translate)},

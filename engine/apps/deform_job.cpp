@@ -27,8 +27,8 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   DeformResult result;
   result.scenario = std::move(*scenario);
   result.meshPath = *meshPath;
-  result.model = std::make_unique<arap::ArapModel>(
-      arap::buildModel(std::move(*mesh), result.scenario.weights, result.scenario.energy));
+  result.model = std::make_unique<arap::ArapModel>(arap::buildModel(
+      std::move(*mesh), result.scenario.weights, result.scenario.energy, result.scenario.srAlpha));
   const arap::ArapModel& model = *result.model;
 
   // The system first: a refused system is the likeliest bad input, and needs no device.

@@ -16,6 +16,7 @@ struct Scenario {
   std::string mesh;  // as written in the file (relative to the shared folder by convention)
   EnergyType energy = EnergyType::Spokes;
   WeightType weights = WeightType::Cotan;
+  double srAlpha = kDefaultSrAlpha;  // sr_arap's smoothing weight α (`sr_alpha`)
   Constraints constraints;
   int iterations = 100;
 };
