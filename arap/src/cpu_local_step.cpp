@@ -1,4 +1,13 @@
 // The CPU local step: covariance, rotation fit and right-hand side, in parallel over vertices.
+//
+// Two passes over the one-rings, each reading flat per-entry arrays in order:
+//   1. per vertex: S_i = Σ_j w_ij e_ij d_ijᵀ (e rest, d current edge), the rotation R_i
+//      (warm-started from the vertex's last rotation, see closestRotationNear) and E_i;
+//   2. per vertex: b_i = ½ (R_i Σ_j w_ij e_ij + Σ_j R_j w_ij e_ij), gathering the neighbours'
+//      rotations of pass 1.
+// On igea (134k vertices, 800k one-ring entries) pass 1 reads ~40 MB and pass 2 ~80 MB, most of
+// it (positions, rotations) from the last-level cache.
+#include <cmath>
 #include <vector>
 
 #include "arap/local_step.hpp"
@@ -19,24 +28,33 @@ void forChunks(std::int64_t n, F&& body) {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
+using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
-inline Vec3 row(const Positions& p, std::uint32_t i) {
-  return p.row(i).transpose();
+inline Eigen::Map<const Vec3> row(const Positions& p, std::uint32_t i) {
+  return Eigen::Map<const Vec3>(p.data() + 3 * static_cast<std::size_t>(i));
 }
-inline Mat3 rotationAt(const Rotations& r, std::uint32_t i) {
-  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.row(i).data());
+inline Eigen::Map<const RowMat3> rotationAt(const Rotations& r, std::uint32_t i) {
+  return Eigen::Map<const RowMat3>(r.data() + 9 * static_cast<std::size_t>(i));
 }
 
 class CpuLocalStep final : public LocalStep {
  public:
   explicit CpuLocalStep(const ArapModel& model) : model_(model) {
-    // Rest edges e_ij = p_i − p_j per one-ring entry, read in order instead of gathered.
     const Topology& t = model.topology;
+    const std::size_t n = t.vertexCount();
     restEdges_.resize(t.neighbors.size());
-    for (std::uint32_t i = 0; i < t.vertexCount(); ++i)
-      for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
+    weightedEdgeSum_.assign(n, Vec3::Zero());
+    for (std::uint32_t i = 0; i < n; ++i)
+      for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e) {
         restEdges_[e] = row(model.rest.positions, i) - row(model.rest.positions, t.neighbors[e]);
-    bases_.assign(t.vertexCount(), Mat3::Identity());
+        weightedEdgeSum_[i] += model.edgeWeights[e] * restEdges_[e];
+      }
+    guesses_.assign(n, Eigen::Quaterniond::Identity());
+    if (model.energyType == EnergyType::SrArap) {
+      previous_.resize(static_cast<Eigen::Index>(n), 9);
+      for (std::size_t i = 0; i < n; ++i)
+        Eigen::Map<RowMat3>(previous_.data() + 9 * i).setIdentity();
+    }
   }
 
   std::string name() const override { return "cpu"; }
@@ -45,32 +63,40 @@ class CpuLocalStep final : public LocalStep {
     const auto n = static_cast<std::int64_t>(model_.rest.vertexCount());
     Rotations& rot = out.rotations ? *out.rotations : scratch_;
     rot.resize(n, 9);
-    const bool spokes = model_.energyType == EnergyType::Spokes;
-    forChunks(n, [&](std::int64_t begin, std::int64_t end) {
-      for (std::int64_t i = begin; i < end; ++i) {
-        const auto v = static_cast<std::uint32_t>(i);
-        const Mat3 s = spokes ? spokesCovariance(v, current) : rimsCovariance(v, current);
-        // The previous fit's singular vectors are a close guess: fewer Jacobi sweeps.
-        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rot.row(i).data()) =
-            closestRotation(s, bases_[v]);
-      }
-    });
+    const bool rims = model_.energyType == EnergyType::SpokesAndRims;
+    const bool smooth = model_.energyType == EnergyType::SrArap;
+    const bool wantEnergy = out.energy != nullptr;
     if (out.rhs) out.rhs->resize(n, 3);
     // One partial sum per chunk, added in order: the energy does not depend on scheduling.
-    chunkEnergy_.assign(static_cast<std::size_t>((n + kChunk - 1) / kChunk), 0.0);
+    const auto chunks = static_cast<std::size_t>((n + kChunk - 1) / kChunk);
+    chunkEnergy_.assign(chunks, 0.0);
+
     forChunks(n, [&](std::int64_t begin, std::int64_t end) {
       double energy = 0;
       for (std::int64_t i = begin; i < end; ++i) {
         const auto v = static_cast<std::uint32_t>(i);
-        if (spokes) {
-          energy += spokesRhsAndEnergy(v, current, rot, out.rhs);
-        } else {
-          if (out.rhs) out.rhs->row(i) = rimsRhs(v, rot).transpose();
-          if (out.energy) energy += rimsEnergy(v, current, rotationAt(rot, v));
-        }
+        Mat3 s = rims ? rimsCovariance(v, current) : spokesCovariance(v, current);
+        if (smooth) s += smoothingCovariance(v);
+        const Mat3 r = closestRotationNear(s, guesses_[v]);
+        Eigen::Map<RowMat3>(rot.data() + 9 * i) = r;
+        if (wantEnergy) energy += rims ? rimsEnergy(v, current, r) : spokesEnergy(v, current, r);
       }
       chunkEnergy_[static_cast<std::size_t>(begin / kChunk)] = energy;
     });
+
+    if (out.rhs || smooth) {
+      forChunks(n, [&](std::int64_t begin, std::int64_t end) {
+        double energy = 0;
+        for (std::int64_t i = begin; i < end; ++i) {
+          const auto v = static_cast<std::uint32_t>(i);
+          if (out.rhs)
+            Eigen::Map<Vec3>(out.rhs->data() + 3 * i) = rims ? rimsRhs(v, rot) : spokesRhs(v, rot);
+          if (smooth && wantEnergy) energy += smoothingEnergy(v, rot);
+        }
+        chunkEnergy_[static_cast<std::size_t>(begin / kChunk)] += energy;
+      });
+    }
+    if (smooth) previous_ = rot;
     if (out.energy) {
       double energy = 0;
       for (double e : chunkEnergy_) energy += e;
@@ -89,23 +115,43 @@ class CpuLocalStep final : public LocalStep {
           (model_.edgeWeights[e] * restEdges_[e]) * (qi - row(cur, t.neighbors[e])).transpose();
     return s;
   }
-  // b_i = Σ_j w_ij/2 (R_i + R_j) e_ij, and E_i = Σ_j w_ij ‖e'_ij − R_i e_ij‖² in the same pass.
-  double spokesRhsAndEnergy(std::uint32_t i, const Positions& cur, const Rotations& rot,
-                            Positions* rhs) const {
+  // E_i = Σ_j w_ij ‖d_ij − R_i e_ij‖², written out (not expanded) so that a rigid pose gives
+  // an energy at round-off level relative to zero, not relative to Σ w ‖e‖².
+  double spokesEnergy(std::uint32_t i, const Positions& cur, const Mat3& r) const {
     const Topology& t = model_.topology;
-    const Mat3 ri = rotationAt(rot, i);
     const Vec3 qi = row(cur, i);
-    Vec3 b = Vec3::Zero();
     double energy = 0;
-    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e) {
-      const std::uint32_t j = t.neighbors[e];
-      const double w = model_.edgeWeights[e];
-      const Vec3 rie = ri * restEdges_[e];
-      b.noalias() += (0.5 * w) * (rie + rotationAt(rot, j) * restEdges_[e]);
-      energy += w * ((qi - row(cur, j)) - rie).squaredNorm();
-    }
-    if (rhs) rhs->row(i) = b.transpose();
+    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
+      energy += model_.edgeWeights[e] *
+                ((qi - row(cur, t.neighbors[e])) - r * restEdges_[e]).squaredNorm();
     return energy;
+  }
+  // b_i = Σ_j w_ij/2 (R_i + R_j) e_ij = ½ (R_i Σ_j w_ij e_ij + Σ_j R_j w_ij e_ij).
+  Vec3 spokesRhs(std::uint32_t i, const Rotations& rot) const {
+    const Topology& t = model_.topology;
+    Vec3 b = rotationAt(rot, i) * weightedEdgeSum_[i];
+    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
+      b.noalias() += rotationAt(rot, t.neighbors[e]) * (model_.edgeWeights[e] * restEdges_[e]);
+    return 0.5 * b;
+  }
+
+  // sr_arap (Levi & Gotsman 2014, as CGAL's SRE_ARAP): c_i Σ_j R_jᵀ with the neighbours'
+  // rotations of the previous fit. Maximising tr(R_i c_i Σ_j R_jᵀ) pulls R_i toward them.
+  Mat3 smoothingCovariance(std::uint32_t i) const {
+    const Topology& t = model_.topology;
+    Mat3 sum = Mat3::Zero();
+    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
+      sum += rotationAt(previous_, t.neighbors[e]).transpose();
+    return model_.rotationSmoothing[i] * sum;
+  }
+  // c_i Σ_j ‖R_i − R_j‖²_F = c_i Σ_j (6 − 2 tr(R_iᵀ R_j)), with this fit's rotations.
+  double smoothingEnergy(std::uint32_t i, const Rotations& rot) const {
+    const Topology& t = model_.topology;
+    const auto ri = rotationAt(rot, i);
+    double sum = 0;
+    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
+      sum += (ri - rotationAt(rot, t.neighbors[e])).squaredNorm();
+    return model_.rotationSmoothing[i] * sum;
   }
 
   // Spokes and rims (Chao et al. 2010): every edge of every face around i, weighted by c^f.
@@ -156,8 +202,10 @@ class CpuLocalStep final : public LocalStep {
   }
 
   const ArapModel& model_;
-  std::vector<Vec3> restEdges_;  // aligned with topology.neighbors
-  std::vector<Mat3> bases_;      // #V: right singular vectors of the last fit
+  std::vector<Vec3> restEdges_;              // aligned with topology.neighbors: p_i − p_j
+  std::vector<Vec3> weightedEdgeSum_;        // #V: Σ_j w_ij e_ij
+  std::vector<Eigen::Quaterniond> guesses_;  // #V: each vertex's last rotation
+  Rotations previous_;                       // sr_arap: the last fit's rotations (#V by 9)
   Rotations scratch_;
   std::vector<double> chunkEnergy_;
 };
@@ -170,7 +218,15 @@ std::unique_ptr<LocalStep> makeCpuLocalStep(const ArapModel& model) {
 
 double arapEnergy(const ArapModel& model, const Positions& current) {
   double energy = 0;
-  CpuLocalStep(model).fit(current, FitRequest{.energy = &energy});
+  CpuLocalStep step(model);
+  step.fit(current, FitRequest{.energy = &energy});
+  if (model.energyType != EnergyType::SrArap) return energy;
+  // sr_arap's rotations depend on each other: refit with the positions held until they settle.
+  for (int k = 0; k < 200; ++k) {
+    const double last = energy;
+    step.fit(current, FitRequest{.energy = &energy});
+    if (std::abs(last - energy) <= 1e-15 * std::abs(energy)) break;
+  }
   return energy;
 }
 

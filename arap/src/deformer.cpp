@@ -1,21 +1,53 @@
 #include "arap/deformer.hpp"
 
 #include <cassert>
+#include <chrono>
 #include <cmath>
+
+#include "anderson.hpp"
 
 namespace arap {
 
 namespace {
 
-double msSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
 }  // namespace
 
-Deformer::Deformer(const ArapModel& model, LocalStep& local)
-    : model_(model), local_(local), positions_(model.rest.positions) {}
+std::optional<Acceleration> parseAcceleration(std::string_view name) {
+  if (name == "none") return Acceleration::None;
+  if (name == "anderson") return Acceleration::Anderson;
+  return std::nullopt;
+}
+
+std::string_view toString(Acceleration acceleration) {
+  return acceleration == Acceleration::None ? "none" : "anderson";
+}
+
+Deformer::Deformer(const ArapModel& model, LocalStep& local, DeformerOptions options)
+    : model_(model),
+      local_(local),
+      options_(options),
+      positions_(model.rest.positions),
+      anderson_(std::make_unique<detail::Anderson>(options.window)),
+      monitor_(options.tolerance) {
+  const double d = boundingBoxDiagonal(model.rest.positions);
+  diagonal_ = d > 0 ? d : 1.0;
+}
+
+Deformer::~Deformer() = default;
+
+void Deformer::setOptions(const DeformerOptions& options) {
+  if (options.window != options_.window)
+    anderson_ = std::make_unique<detail::Anderson>(options.window);
+  options_ = options;
+  monitor_.setTolerance(options.tolerance);
+  changed();
+}
 
 Result<void> Deformer::setConstraints(const Constraints& constraints, SolverKind kind) {
   if (auto valid = constraints.validate(model_.rest.vertexCount()); !valid) return valid;
@@ -28,50 +60,107 @@ Result<void> Deformer::setConstraints(const Constraints& constraints, SolverKind
 void Deformer::setSystem(std::shared_ptr<const System> system, const Constraints& constraints) {
   system_ = std::move(system);
   setTargets(constraints);
+  gatherFree();
 }
 
 void Deformer::setTargets(const Constraints& constraints) {
   constraints_ = constraints;
   constraints_.applyTargets(model_.rest.positions, positions_);
-  fitValid_ = false;
+  if (system_) system_->constrainedTerm(positions_, constrained_);
+  changed();
 }
 
-void Deformer::ensureFit() {
+void Deformer::changed() {
+  fitValid_ = false;
+  anderson_->reset();
+  monitor_.reset();
+}
+
+void Deformer::ensureFit(double& ms) {
   if (fitValid_) return;
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   local_.fit(positions_, FitRequest{.rhs = &rhs_, .energy = &energy_});
-  fitMs_ += msSince(start);
+  ms += msSince(start);
   fitValid_ = true;
+}
+
+void Deformer::scatter(const FreeVectors& free) {
+  const auto& vertices = system_->freeVertices();
+  for (std::size_t k = 0; k < vertices.size(); ++k) {
+    double* p = positions_.data() + 3 * static_cast<std::size_t>(vertices[k]);
+    p[0] = free(k, 0);
+    p[1] = free(k, 1);
+    p[2] = free(k, 2);
+  }
+}
+
+void Deformer::gatherFree() {
+  const auto& vertices = system_->freeVertices();
+  free_.resize(static_cast<Eigen::Index>(vertices.size()), 3);
+  for (std::size_t k = 0; k < vertices.size(); ++k)
+    for (int c = 0; c < 3; ++c) free_(k, c) = positions_(vertices[k], c);
 }
 
 IterationStats Deformer::iterate() {
   assert(system_ && "setConstraints or setSystem first");
+  const auto start = Clock::now();
   IterationStats stats;
-  fitMs_ = 0;
-  ensureFit();  // R(p_{k−1}) and b, unless the last iteration already fitted them
-  const auto start = std::chrono::steady_clock::now();
-  system_->solve(rhs_, positions_);
-  stats.globalMs = msSince(start);
-  // Fitting the new positions now gives this iteration's energy and the next right-hand side.
-  fitValid_ = false;
-  ensureFit();
-  stats.localMs = fitMs_;
+  ensureFit(stats.localMs);  // R(x_k) and b, unless the last iteration already fitted them
+  const double energyBefore = energy_;
+
+  // The plain step: G(x_k) = L_ff⁻¹ (b_f − L_fc x_c).
+  auto phase = Clock::now();
+  const auto& vertices = system_->freeVertices();
+  b_.resize(static_cast<Eigen::Index>(vertices.size()), 3);
+  for (std::size_t k = 0; k < vertices.size(); ++k) {
+    const double* r = rhs_.data() + 3 * static_cast<std::size_t>(vertices[k]);
+    b_(k, 0) = r[0] - constrained_(k, 0);
+    b_(k, 1) = r[1] - constrained_(k, 1);
+    b_(k, 2) = r[2] - constrained_(k, 2);
+  }
+  system_->solve(b_, image_);
+  stats.globalMs = msSince(phase);
+  stats.residual =
+      std::sqrt((image_ - free_).squaredNorm() / static_cast<double>(vertices.size())) / diagonal_;
+
+  bool accepted = false;
+  if (options_.acceleration == Acceleration::Anderson) {
+    phase = Clock::now();
+    const bool have = anderson_->extrapolate(free_, image_, extrapolated_);
+    stats.accelMs = msSince(phase);
+    if (have && extrapolated_.allFinite()) {
+      // Keep the accelerated iterate only if it does not raise the energy; the plain step never
+      // does, so the energy never rises either way.
+      scatter(extrapolated_);
+      fitValid_ = false;
+      ensureFit(stats.localMs);
+      accepted = energy_ <= energyBefore;
+      if (accepted) free_.swap(extrapolated_);
+    }
+  }
+  if (!accepted) {
+    scatter(image_);
+    free_.swap(image_);
+    fitValid_ = false;
+    ensureFit(stats.localMs);  // this iteration's energy and the next right-hand side
+  }
+  stats.accelerated = accepted;
   stats.energy = energy_;
+  monitor_.add(stats.residual);
+  stats.ms = msSince(start);
   return stats;
 }
 
 std::vector<IterationStats> Deformer::run(
-    int maxIterations, double tolerance,
+    int maxIterations, std::optional<double> tolerance,
     const std::function<void(int, const IterationStats&)>& progress) {
+  if (tolerance) monitor_.setTolerance(*tolerance);
   std::vector<IterationStats> out;
-  double previous = energy();
-  for (int k = 0; k < maxIterations; ++k) {
+  for (int k = 0; k < maxIterations && !monitor_.converged(); ++k) {
     out.push_back(iterate());
     if (progress) progress(k + 1, out.back());
-    const double current = out.back().energy;
-    if (tolerance > 0 && std::abs(current - previous) <= tolerance * std::abs(previous)) break;
-    previous = current;
   }
+  if (tolerance) monitor_.setTolerance(options_.tolerance);
   return out;
 }
 
@@ -83,12 +172,13 @@ void Deformer::setPositions(const Positions& positions) {
   assert(positions.rows() == model_.rest.positions.rows());
   positions_ = positions;
   constraints_.applyTargets(model_.rest.positions, positions_);
-  fitValid_ = false;
+  if (system_) gatherFree();
+  changed();
 }
 
 double Deformer::energy() {
-  fitMs_ = 0;
-  ensureFit();
+  double ms = 0;
+  ensureFit(ms);
   return energy_;
 }
 

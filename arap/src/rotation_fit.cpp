@@ -96,4 +96,53 @@ Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& s, Eigen::Matrix3d& basis
   return vs * u.transpose();
 }
 
+Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& s, Eigen::Quaterniond& guess) {
+  // f(R) = tr(R S). With R = R₀ exp([ω]×) and N = S R₀:
+  //   f ≈ tr N + h·ω − ½ ωᵀ H ω,  h = (N₂₃ − N₃₂, N₃₁ − N₁₃, N₁₂ − N₂₁),  H = tr(N) I − sym(N),
+  // so the Newton step is ω = H⁻¹ h. H is positive definite near the maximum whenever the two
+  // largest singular values of S are not both zero, which covers flat one-rings (rank 2).
+  Eigen::Quaterniond q = guess;
+  for (int step = 0; step < 6; ++step) {
+    const Eigen::Matrix3d r = q.toRotationMatrix();
+    const Eigen::Matrix3d n = s * r;
+    const double trace = n.trace();
+    const Eigen::Vector3d h(n(1, 2) - n(2, 1), n(2, 0) - n(0, 2), n(0, 1) - n(1, 0));
+    Eigen::Matrix3d hess = -0.5 * (n + n.transpose());
+    hess.diagonal().array() += trace;
+    // 3×3 Cholesky by hand: a non-positive pivot means the guess is not in the basin of the
+    // maximum (or S is degenerate), so take the robust path.
+    const double tol = 1e-9 * std::abs(trace);
+    const double l00 = hess(0, 0);
+    if (!(l00 > tol)) break;
+    const double a = std::sqrt(l00);
+    const double l10 = hess(1, 0) / a, l20 = hess(2, 0) / a;
+    const double p11 = hess(1, 1) - l10 * l10;
+    if (!(p11 > tol)) break;
+    const double b = std::sqrt(p11);
+    const double l21 = (hess(2, 1) - l20 * l10) / b;
+    const double p22 = hess(2, 2) - l20 * l20 - l21 * l21;
+    if (!(p22 > tol)) break;
+    const double c = std::sqrt(p22);
+    // Forward and back substitution for ω.
+    const double y0 = h[0] / a, y1 = (h[1] - l10 * y0) / b, y2 = (h[2] - l20 * y0 - l21 * y1) / c;
+    const double w2 = y2 / c, w1 = (y1 - l21 * w2) / b, w0 = (y0 - l10 * w1 - l20 * w2) / a;
+    const Eigen::Vector3d omega(w0, w1, w2);
+    const double angle = omega.norm();
+    if (angle > 1.0) break;  // a step this long leaves the region where the model holds
+    if (angle > 0) {
+      const Eigen::Quaterniond dq(Eigen::AngleAxisd(angle, omega / angle));
+      q = (q * dq).normalized();
+    }
+    // Newton's error after a step is about the square of the step: 1e-9 leaves ~1e-18.
+    if (angle < 1e-9) {
+      guess = q;
+      return q.toRotationMatrix();
+    }
+  }
+  Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d r = closestRotation(s, basis);
+  guess = Eigen::Quaterniond(r);
+  return r;
+}
+
 }  // namespace arap

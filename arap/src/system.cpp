@@ -1,16 +1,22 @@
 // The global step (Sorkine & Alexa 2007, eq. 9): L_ff p_f = b_f − L_fc x_c.
+//
+// CHOLMOD is called directly rather than through Eigen's wrapper, which allocates and copies
+// the right-hand side and the solution on every solve: here L_ff is assembled straight into
+// CHOLMOD's compressed-column form, the fill-reducing ordering comes from the mesh (computed
+// once, see computeOrdering) and cholmod_solve2 reuses its workspaces, so a solve allocates
+// nothing.
 #include "arap/system.hpp"
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <string>
-#include <type_traits>
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #ifdef ARAP_HAVE_CHOLMOD
-#include <Eigen/CholmodSupport>
+#include <cholmod.h>
 #endif
 
 namespace arap {
@@ -20,110 +26,46 @@ namespace {
 using SparseMatrix = Eigen::SparseMatrix<double>;
 
 // Free vertices below which Auto takes CHOLMOD's simplicial factorization (see build()).
-constexpr Eigen::Index kSimplicialBelow = 40000;
-
-// Bins (row, col) entries of an n × n matrix on a grid for System::matrixPattern().
-class PatternBinner {
- public:
-  explicit PatternBinner(Eigen::Index n) : n_(std::max<Eigen::Index>(n, 1)) {
-    image_.size = static_cast<int>(std::min<Eigen::Index>(128, n_));
-    image_.counts.assign(static_cast<std::size_t>(image_.size) * image_.size, 0);
-  }
-  void add(Eigen::Index row, Eigen::Index col) {
-    const auto r = static_cast<std::size_t>(row * image_.size / n_);
-    const auto c = static_cast<std::size_t>(col * image_.size / n_);
-    ++image_.counts[r * static_cast<std::size_t>(image_.size) + c];
-  }
-  SparsityImage take() { return std::move(image_); }
-
- private:
-  Eigen::Index n_;
-  SparsityImage image_;
-};
-
-SparsityImage patternOf(const SparseMatrix& m) {
-  PatternBinner bin(m.rows());
-  for (Eigen::Index col = 0; col < m.outerSize(); ++col)
-    for (SparseMatrix::InnerIterator it(m, col); it; ++it) bin.add(it.row(), it.col());
-  return bin.take();
-}
-
-#ifdef ARAP_HAVE_CHOLMOD
-// Eigen keeps CHOLMOD's factor to itself; this exposes it to read the factor's pattern.
-template <class Base>
-struct ExposeFactor : Base {
-  const cholmod_factor* factor() const { return this->m_cholmodFactor; }
-};
-
-SparsityImage patternOf(const cholmod_factor& f) {
-  PatternBinner bin(static_cast<Eigen::Index>(f.n));
-  if (f.is_super) {
-    const auto* super = static_cast<const int*>(f.super);
-    const auto* pi = static_cast<const int*>(f.pi);
-    const auto* rows = static_cast<const int*>(f.s);
-    for (std::size_t k = 0; k < f.nsuper; ++k)
-      for (int col = super[k]; col < super[k + 1]; ++col)
-        for (int r = pi[k]; r < pi[k + 1]; ++r)
-          if (rows[r] >= col) bin.add(rows[r], col);
-  } else {
-    const auto* p = static_cast<const int*>(f.p);
-    const auto* rows = static_cast<const int*>(f.i);
-    const auto* nz = static_cast<const int*>(f.nz);
-    for (std::size_t col = 0; col < f.n; ++col)
-      for (int r = p[col]; r < p[col] + nz[col]; ++r)
-        bin.add(rows[r], static_cast<Eigen::Index>(col));
-  }
-  return bin.take();
-}
-#endif
+constexpr std::size_t kSimplicialBelow = 40000;
 
 double msSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
 }
 
-template <class Solver>
-class FactoredSystem final : public System {
+// Bins (row, col) entries of an n × n matrix on a grid for System::matrixPattern().
+class PatternBinner {
  public:
-  FactoredSystem(std::vector<std::uint32_t> freeVertices, std::vector<std::uint8_t> constrained,
-                 std::vector<std::int64_t> freeIndex, SparseMatrix lfc, std::string name)
-      : freeIndex_(std::move(freeIndex)), lfc_(std::move(lfc)) {
-    freeVertices_ = std::move(freeVertices);
-    constrained_ = std::move(constrained);
-    solverName_ = std::move(name);
+  explicit PatternBinner(std::size_t n) : n_(std::max<std::size_t>(n, 1)) {
+    image_.size = static_cast<int>(std::min<std::size_t>(128, n_));
+    image_.counts.assign(static_cast<std::size_t>(image_.size) * image_.size, 0);
   }
-
-  Result<void> factor(const SparseMatrix& lff) {
-    const auto start = std::chrono::steady_clock::now();
-    solver_.analyzePattern(lff);
-    if (solver_.info() == Eigen::Success) solver_.factorize(lff);
-    if (solver_.info() != Eigen::Success)
-      return makeError("the system matrix L_ff is not positive definite (" + solverName_ +
-                       " failed); negative cotangent weights can cause this: try cotan_clamped");
-    factorizeMs_ = msSince(start);
-    matrixNonZeros_ = static_cast<std::size_t>(lff.nonZeros());
-    matrixPattern_ = patternOf(lff);
-    return {};
+  void add(std::size_t row, std::size_t col) {
+    const std::size_t r = row * image_.size / n_, c = col * image_.size / n_;
+    ++image_.counts[r * static_cast<std::size_t>(image_.size) + c];
   }
-
-  Solver& solver() { return solver_; }
-  void setFactorNonZeros(std::size_t nnz) { factorNonZeros_ = nnz; }
-  void setFactorPattern(SparsityImage image) { factorPattern_ = std::move(image); }
-
-  void solve(const Positions& rhs, Positions& positions) const override {
-    const auto nf = static_cast<Eigen::Index>(freeVertices_.size());
-    // b_f − L_fc x_c: L_fc has columns only at constrained vertices, so the free rows of
-    // `positions` (whatever they hold) do not contribute.
-    Eigen::MatrixXd b = lfc_ * positions;
-    for (Eigen::Index k = 0; k < nf; ++k) b.row(k) = rhs.row(freeVertices_[k]) - b.row(k);
-    const Eigen::MatrixXd x = solver_.solve(b);
-    for (Eigen::Index k = 0; k < nf; ++k) positions.row(freeVertices_[k]) = x.row(k);
-  }
+  SparsityImage take() { return std::move(image_); }
 
  private:
-  std::vector<std::int64_t> freeIndex_;
-  SparseMatrix lfc_;  // #free by #V
-  Solver solver_;
+  std::size_t n_;
+  SparsityImage image_;
+};
+
+// The lower triangle of a symmetric matrix in compressed columns (the layout CHOLMOD reads):
+// column k holds rows ≥ k, sorted, starting with the diagonal.
+struct LowerColumns {
+  std::size_t n = 0;
+  std::vector<std::int32_t> start{0};  // n + 1
+  std::vector<std::int32_t> rows;
+  std::vector<double> values;
+
+  SparsityImage pattern() const {
+    PatternBinner bin(n);
+    for (std::size_t col = 0; col < n; ++col)
+      for (auto k = start[col]; k < start[col + 1]; ++k)
+        bin.add(static_cast<std::size_t>(rows[k]), col);
+    return bin.take();
+  }
 };
 
 std::string describeComponent(const Topology& t, std::uint32_t component) {
@@ -138,20 +80,219 @@ std::string describeComponent(const Topology& t, std::uint32_t component) {
          " vertices, including vertex " + std::to_string(example) + ")";
 }
 
-#ifndef ARAP_HAVE_CHOLMOD
+const char* kNotPositiveDefinite =
+    "the system matrix L_ff is not positive definite; negative cotangent weights can cause "
+    "this: try cotan_clamped";
+
+#ifdef ARAP_HAVE_CHOLMOD
+
+// A CHOLMOD view of our arrays (no copy).
+cholmod_sparse viewOf(const LowerColumns& a, bool patternOnly) {
+  cholmod_sparse s{};
+  s.nrow = s.ncol = a.n;
+  s.nzmax = a.rows.size();
+  s.p = const_cast<std::int32_t*>(a.start.data());
+  s.i = const_cast<std::int32_t*>(a.rows.data());
+  s.x = patternOnly ? nullptr : const_cast<double*>(a.values.data());
+  s.stype = -1;  // symmetric, lower triangle stored
+  s.itype = CHOLMOD_INT;
+  s.xtype = patternOnly ? CHOLMOD_PATTERN : CHOLMOD_REAL;
+  s.dtype = CHOLMOD_DOUBLE;
+  s.sorted = 1;
+  s.packed = 1;
+  return s;
+}
+
+void startQuiet(cholmod_common& c) {
+  cholmod_start(&c);
+  c.print = 0;  // failures are reported through our own messages
+  c.error_handler = nullptr;
+}
+
+SparsityImage patternOf(const cholmod_factor& f) {
+  PatternBinner bin(f.n);
+  if (f.is_super) {
+    const auto* super = static_cast<const int*>(f.super);
+    const auto* pi = static_cast<const int*>(f.pi);
+    const auto* rows = static_cast<const int*>(f.s);
+    for (std::size_t k = 0; k < f.nsuper; ++k)
+      for (int col = super[k]; col < super[k + 1]; ++col)
+        for (int r = pi[k]; r < pi[k + 1]; ++r)
+          if (rows[r] >= col) bin.add(static_cast<std::size_t>(rows[r]), col);
+  } else {
+    const auto* p = static_cast<const int*>(f.p);
+    const auto* rows = static_cast<const int*>(f.i);
+    const auto* nz = static_cast<const int*>(f.nz);
+    for (std::size_t col = 0; col < f.n; ++col)
+      for (int r = p[col]; r < p[col] + nz[col]; ++r)
+        bin.add(static_cast<std::size_t>(rows[r]), col);
+  }
+  return bin.take();
+}
+
+class CholmodSystem final : public System {
+ public:
+  CholmodSystem() { startQuiet(common_); }
+  ~CholmodSystem() override {
+    cholmod_free_dense(&x_, &common_);
+    cholmod_free_dense(&y_, &common_);
+    cholmod_free_dense(&e_, &common_);
+    cholmod_free_factor(&factor_, &common_);
+    cholmod_finish(&common_);
+  }
+  CholmodSystem(const CholmodSystem&) = delete;
+  CholmodSystem& operator=(const CholmodSystem&) = delete;
+
+  /// `order`: free indices in elimination order, or empty to let CHOLMOD order (AMD).
+  Result<void> factor(const LowerColumns& a, std::vector<std::int32_t> order, bool supernodal) {
+    common_.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+    common_.final_ll = 1;  // LLᵀ, as the factor's pattern is shown
+    common_.nmethods = 1;
+    common_.method[0].ordering = order.empty() ? CHOLMOD_AMD : CHOLMOD_GIVEN;
+    common_.postorder = 1;
+    cholmod_sparse view = viewOf(a, false);
+    factor_ =
+        cholmod_analyze_p(&view, order.empty() ? nullptr : order.data(), nullptr, 0, &common_);
+    if (!factor_) return makeError("CHOLMOD could not analyse L_ff (out of memory?)");
+    const int ok = cholmod_factorize(&view, factor_, &common_);
+    if (!ok || common_.status == CHOLMOD_NOT_POSDEF || factor_->minor < factor_->n)
+      return makeError(kNotPositiveDefinite);
+    factorNonZeros_ = static_cast<std::size_t>(common_.lnz);
+    return {};
+  }
+
+  void solve(const FreeVectors& b, FreeVectors& x) const override {
+    assert(static_cast<std::size_t>(b.rows()) == freeCount());
+    cholmod_dense rhs{};
+    rhs.nrow = rhs.d = freeCount();
+    rhs.ncol = 3;
+    rhs.nzmax = 3 * freeCount();
+    rhs.x = const_cast<double*>(b.data());
+    rhs.xtype = CHOLMOD_REAL;
+    rhs.dtype = CHOLMOD_DOUBLE;
+    cholmod_solve2(CHOLMOD_A, factor_, &rhs, nullptr, &x_, nullptr, &y_, &e_, &common_);
+    x.resize(b.rows(), 3);
+    std::memcpy(x.data(), x_->x, sizeof(double) * 3 * freeCount());
+  }
+
+  SparsityImage factorImage() const { return patternOf(*factor_); }
+
+ private:
+  // CHOLMOD keeps status and workspace in its common block, so even a solve writes to it.
+  mutable cholmod_common common_{};
+  cholmod_factor* factor_ = nullptr;
+  mutable cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;  // solve2's workspaces
+};
+
+#else
+
 void logFallbackOnce() {
   static std::once_flag once;
   std::call_once(once, [] {
     std::fprintf(stderr, "solver: CHOLMOD is not in this build; using Eigen's SimplicialLDLT\n");
   });
 }
+
 #endif
+
+class EigenSystem final : public System {
+ public:
+  Result<void> factor(const LowerColumns& a) {
+    const auto n = static_cast<Eigen::Index>(a.n);
+    const Eigen::Map<const SparseMatrix> lower(n, n, static_cast<Eigen::Index>(a.rows.size()),
+                                               a.start.data(), a.rows.data(), a.values.data());
+    solver_.compute(lower);
+    // LDLᵀ succeeds on indefinite matrices: require a positive D, as Cholesky would.
+    if (solver_.info() != Eigen::Success || (solver_.vectorD().array() <= 0).any())
+      return makeError(kNotPositiveDefinite);
+    factorNonZeros_ = static_cast<std::size_t>(SparseMatrix(solver_.matrixL()).nonZeros());
+    return {};
+  }
+  void solve(const FreeVectors& b, FreeVectors& x) const override { x = solver_.solve(b); }
+  SparsityImage factorImage() const {
+    const SparseMatrix l = solver_.matrixL();
+    PatternBinner bin(static_cast<std::size_t>(l.rows()));
+    for (Eigen::Index col = 0; col < l.outerSize(); ++col)
+      for (SparseMatrix::InnerIterator it(l, col); it; ++it)
+        bin.add(static_cast<std::size_t>(it.row()), static_cast<std::size_t>(it.col()));
+    return bin.take();
+  }
+
+ private:
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> solver_;
+};
+
+// L's lower triangle over all vertices (pattern only matters), for ordering.
+LowerColumns fullLaplacianPattern(const Topology& t) {
+  LowerColumns a;
+  a.n = t.vertexCount();
+  a.rows.reserve(t.neighbors.size() / 2 + a.n);
+  for (std::uint32_t i = 0; i < a.n; ++i) {
+    a.rows.push_back(static_cast<std::int32_t>(i));
+    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
+      if (t.neighbors[e] > i) a.rows.push_back(static_cast<std::int32_t>(t.neighbors[e]));
+    a.start.push_back(static_cast<std::int32_t>(a.rows.size()));
+  }
+  a.values.assign(a.rows.size(), 1.0);
+  return a;
+}
 
 }  // namespace
 
+std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, OrderingMethod method) {
+  auto ordering = std::make_shared<Ordering>();
+  ordering->method = "none";
+#ifdef ARAP_HAVE_CHOLMOD
+  const auto start = std::chrono::steady_clock::now();
+  const LowerColumns a = fullLaplacianPattern(model.topology);
+  if (a.n == 0) return ordering;
+  cholmod_common common;
+  startQuiet(common);
+  cholmod_sparse view = viewOf(a, true);
+  std::vector<std::int32_t> order(a.n);
+  // Measured on the bend benchmark (2 cores, cotan_clamped): METIS's nested dissection leaves
+  // 25–35 % less fill than AMD on 12k–134k-vertex surfaces, which makes both the factorization
+  // and every solve faster; it costs more to compute, but that is paid once per mesh.
+  bool done = false;
+  if (method != OrderingMethod::Amd) {
+    done = cholmod_metis(&view, nullptr, 0, 1, order.data(), &common) != 0;
+    if (done) ordering->method = "metis";
+  }
+  if (!done && cholmod_amd(&view, nullptr, 0, order.data(), &common)) {
+    done = true;
+    ordering->method = "amd";
+  }
+  cholmod_finish(&common);
+  if (done) ordering->order = std::move(order);
+  ordering->ms = msSince(start);
+#else
+  (void)model;
+  (void)method;
+#endif
+  return ordering;
+}
+
+void System::constrainedTerm(const Positions& positions, FreeVectors& out) const {
+  out.setZero(static_cast<Eigen::Index>(freeCount()), 3);
+  // L_fc has −w_ij at (free i, constrained j).
+  for (const Coupling& c : coupling_)
+    for (int d = 0; d < 3; ++d) out(c.row, d) -= c.weight * positions(c.vertex, d);
+}
+
+void System::solve(const Positions& rhs, Positions& positions) const {
+  FreeVectors lfc, b(static_cast<Eigen::Index>(freeCount()), 3), x;
+  constrainedTerm(positions, lfc);
+  for (std::size_t k = 0; k < freeCount(); ++k)
+    for (int d = 0; d < 3; ++d) b(k, d) = rhs(freeVertices_[k], d) - lfc(k, d);
+  solve(b, x);
+  for (std::size_t k = 0; k < freeCount(); ++k) positions.row(freeVertices_[k]) = x.row(k);
+}
+
 Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
                                                     std::span<const std::uint8_t> constrained,
-                                                    SolverKind kind) {
+                                                    SolverKind kind,
+                                                    std::shared_ptr<const Ordering> ordering) {
+  const auto start = std::chrono::steady_clock::now();
   const Topology& t = model.topology;
   const std::size_t n = t.vertexCount();
   if (constrained.size() != n)
@@ -164,10 +305,10 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
     if (t.degree(v) == 0) mask[v] = 1;
 
   std::vector<std::uint32_t> freeVertices;
-  std::vector<std::int64_t> freeIndex(n, -1);
+  std::vector<std::int32_t> freeIndex(n, -1);
   for (std::uint32_t v = 0; v < n; ++v)
     if (!mask[v]) {
-      freeIndex[v] = static_cast<std::int64_t>(freeVertices.size());
+      freeIndex[v] = static_cast<std::int32_t>(freeVertices.size());
       freeVertices.push_back(v);
     }
   if (freeVertices.empty()) return makeError("no free vertex: every vertex is constrained");
@@ -179,79 +320,82 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
       return makeError(describeComponent(t, c) +
                        " has no fixed or handle vertex, so its position is undetermined");
 
-  const auto nf = static_cast<Eigen::Index>(freeVertices.size());
-  std::vector<Eigen::Triplet<double>> ff, fc;
-  ff.reserve(t.neighbors.size() / 2 + freeVertices.size());
-  for (Eigen::Index k = 0; k < nf; ++k) {
+  // L_ff's lower triangle, column by column (free vertices in vertex order, neighbours sorted,
+  // so rows come out sorted), and the coupling to constrained vertices.
+  const std::size_t nf = freeVertices.size();
+  LowerColumns lff;
+  lff.n = nf;
+  lff.rows.reserve(t.neighbors.size() / 2 + nf);
+  lff.values.reserve(lff.rows.capacity());
+  std::vector<Coupling> coupling;
+  for (std::size_t k = 0; k < nf; ++k) {
     const std::uint32_t i = freeVertices[k];
+    const std::size_t diagonalAt = lff.rows.size();
+    lff.rows.push_back(static_cast<std::int32_t>(k));
+    lff.values.push_back(0.0);
     double diagonal = 0;
     for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e) {
       const std::uint32_t j = t.neighbors[e];
       const double w = model.edgeWeights[e];
       diagonal += w;
-      if (mask[j])
-        fc.emplace_back(k, j, -w);
-      else if (freeIndex[j] < k)
-        ff.emplace_back(k, freeIndex[j], -w);  // lower triangle
+      if (mask[j]) {
+        coupling.push_back({static_cast<std::uint32_t>(k), j, w});
+      } else if (freeIndex[j] > static_cast<std::int32_t>(k)) {
+        lff.rows.push_back(freeIndex[j]);
+        lff.values.push_back(-w);
+      }
     }
-    ff.emplace_back(k, k, diagonal);
+    lff.values[diagonalAt] = diagonal;
+    lff.start.push_back(static_cast<std::int32_t>(lff.rows.size()));
   }
-  SparseMatrix lff(nf, nf), lfc(nf, static_cast<Eigen::Index>(n));
-  lff.setFromTriplets(ff.begin(), ff.end());
-  lfc.setFromTriplets(fc.begin(), fc.end());
 
-  auto finish = [&](auto system) -> Result<std::shared_ptr<const System>> {
-    if (auto r = system->factor(lff); !r) return r.error();
+  auto finish = [&](auto system, auto&& factor) -> Result<std::shared_ptr<const System>> {
+    system->freeVertices_ = std::move(freeVertices);
+    system->constrained_ = std::move(mask);
+    system->coupling_ = std::move(coupling);
+    if (auto r = factor(*system); !r) return r.error();
+    system->factorizeMs_ = msSince(start);
+    system->matrixNonZeros_ = lff.rows.size();
+    system->matrixPattern_ = lff.pattern();
+    system->factorPattern_ = system->factorImage();
     return std::shared_ptr<const System>(std::move(system));
   };
+
 #ifdef ARAP_HAVE_CHOLMOD
   if (kind != SolverKind::Eigen) {
+    // An ordering computed here counts in factorizeMs (measured from `start`).
+    const bool orderHere = !ordering;
+    if (orderHere) ordering = computeOrdering(model);
+    std::vector<std::int32_t> order;
+    if (!ordering->order.empty()) {
+      order.reserve(nf);
+      for (const std::int32_t v : ordering->order)
+        if (freeIndex[static_cast<std::size_t>(v)] >= 0)
+          order.push_back(freeIndex[static_cast<std::size_t>(v)]);
+    }
     // Measured on the bend benchmark (2 cores): below some 40k unknowns CHOLMOD's simplicial
     // LLᵀ factors 3–5× faster than its supernodal one and solves faster too (supernodes of a
     // surface Laplacian that small are too thin for BLAS to pay off); above, supernodal wins
     // the factorization.
-    const bool simplicial = kind == SolverKind::CholmodSimplicial ||
-                            (kind == SolverKind::Auto && nf < kSimplicialBelow);
-    auto build = [&](auto tag, const char* name) -> Result<std::shared_ptr<const System>> {
-      using Solver = typename decltype(tag)::type;
-      auto system = std::make_shared<FactoredSystem<Solver>>(
-          std::move(freeVertices), std::move(mask), std::move(freeIndex), std::move(lfc), name);
-      auto result = finish(system);
-      if (result.ok()) {
-        system->setFactorNonZeros(static_cast<std::size_t>(system->solver().cholmod().lnz));
-        system->setFactorPattern(patternOf(*system->solver().factor()));
-      }
-      return result;
-    };
-    if (simplicial)
-      return build(std::type_identity<
-                       ExposeFactor<Eigen::CholmodSimplicialLLT<SparseMatrix, Eigen::Lower>>>{},
-                   "cholmod-simplicial");
-    return build(
-        std::type_identity<ExposeFactor<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>>{},
-        "cholmod-supernodal");
+    const bool supernodal =
+        kind == SolverKind::Cholmod || (kind == SolverKind::Auto && nf >= kSimplicialBelow);
+    auto system = std::make_unique<CholmodSystem>();
+    system->solverName_ = supernodal ? "cholmod-supernodal" : "cholmod-simplicial";
+    system->orderingMs_ = orderHere ? ordering->ms : 0;
+    system->orderingName_ = order.empty() ? "amd" : ordering->method;
+    return finish(std::move(system),
+                  [&](CholmodSystem& s) { return s.factor(lff, std::move(order), supernodal); });
   }
 #else
   if (kind == SolverKind::Cholmod || kind == SolverKind::CholmodSimplicial)
     return makeError("this build has no CHOLMOD");
   if (kind == SolverKind::Auto) logFallbackOnce();
+  (void)ordering;
 #endif
-  using Ldlt = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower>;
-  auto system = std::make_shared<FactoredSystem<Ldlt>>(std::move(freeVertices), std::move(mask),
-                                                       std::move(freeIndex), std::move(lfc),
-                                                       "eigen-simplicial-ldlt");
-  auto result = finish(system);
-  if (result.ok()) {
-    const SparseMatrix factorL = system->solver().matrixL();
-    system->setFactorNonZeros(static_cast<std::size_t>(factorL.nonZeros()));
-    system->setFactorPattern(patternOf(factorL));
-    // LDLᵀ succeeds on indefinite matrices: require a positive D, as Cholesky would.
-    if ((system->solver().vectorD().array() <= 0).any())
-      return makeError(
-          "the system matrix L_ff is not positive definite; negative cotangent "
-          "weights can cause this: try cotan_clamped");
-  }
-  return result;
+  auto system = std::make_unique<EigenSystem>();
+  system->solverName_ = "eigen-simplicial-ldlt";
+  system->orderingName_ = "amd";
+  return finish(std::move(system), [&](EigenSystem& s) { return s.factor(lff); });
 }
 
 }  // namespace arap

@@ -32,8 +32,10 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   const arap::ArapModel& model = *result.model;
 
   // The system first: a refused system is the likeliest bad input, and needs no device.
+  // Cold start: the ordering is computed for this mesh and counts in factorize_ms.
   auto system = arap::System::build(
       model, result.scenario.constraints.constrainedMask(model.rest.vertexCount()));
+  const std::string orderingName = system ? system.value()->orderingName() : "";
   if (!system)
     return arap::makeError(options.scenarioPath.string() + ": " + system.error().message);
 
@@ -43,13 +45,20 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
     std::fprintf(stderr, "backend: using the CPU local step (%s)\n", choice->reason.c_str());
   result.backend = choice->name;
 
-  arap::Deformer deformer(model, *choice->step);
+  result.acceleration = options.acceleration;
+  result.accelWindow = options.accelWindow;
+  result.tolerance = options.tolerance;
+  arap::Deformer deformer(model, *choice->step,
+                          {.acceleration = options.acceleration,
+                           .window = options.accelWindow,
+                           .tolerance = options.tolerance});
   deformer.setSystem(std::move(system.value()), result.scenario.constraints);
   result.solver = deformer.system()->solverName();
   result.factorizeMs = deformer.system()->factorizeMs();
+  result.ordering = orderingName;
   result.freeVertices = deformer.system()->freeCount();
 
-  const int iterations = options.iterations >= 0 ? options.iterations : result.scenario.iterations;
+  const int iterations = options.iterations >= 0 ? options.iterations : kMaxIterations;
   const auto start = std::chrono::steady_clock::now();
   auto lastLine = start;
   auto progress = [&](int k, const arap::IterationStats& s) {
@@ -63,7 +72,8 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
     std::fprintf(stderr, "iteration %d/%d  energy %.9g  %.1f s\n", k, iterations, s.energy,
                  elapsed);
   };
-  result.iterations = deformer.run(iterations, options.tolerance, progress);
+  result.iterations = deformer.run(iterations, std::nullopt, progress);
+  result.converged = deformer.converged();
   result.deformed = deformer.positions();
   // The reported energy is always refit in double on the CPU, whatever the backend.
   result.energy =

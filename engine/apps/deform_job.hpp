@@ -13,11 +13,16 @@
 
 namespace app {
 
+/// Iterations of a run to convergence before it gives up (reported as not converged).
+inline constexpr int kMaxIterations = 100000;
+
 struct DeformOptions {
   std::filesystem::path scenarioPath;
-  std::filesystem::path meshRoot;  // empty: the scenario's folder, then its parent
-  int iterations = -1;             // < 0: the scenario's own count
-  double tolerance = 0;            // relative energy change that stops early; 0: never
+  std::filesystem::path meshRoot;              // empty: the scenario's folder, then its parent
+  int iterations = -1;                         // < 0: until converged (at most kMaxIterations)
+  double tolerance = arap::kDefaultTolerance;  // see arap/convergence.hpp; 0: never converged
+  arap::Acceleration acceleration = arap::Acceleration::Anderson;
+  int accelWindow = 5;
   Backend backend = Backend::Auto;
   std::string deviceName;
   bool progress = true;  // a line on stderr per iteration once the run passes one second
@@ -30,6 +35,11 @@ struct DeformResult {
   std::string backend;  // "cpu" or "gpu"
   std::string solver;
   double factorizeMs = 0;
+  std::string ordering;
+  arap::Acceleration acceleration = arap::Acceleration::Anderson;
+  int accelWindow = 5;
+  double tolerance = 0;
+  bool converged = false;
   std::size_t freeVertices = 0;
   std::vector<arap::IterationStats> iterations;
   double energy = 0;         // final, rotations refit

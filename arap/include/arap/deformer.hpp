@@ -1,27 +1,53 @@
 #pragma once
-// The deformation loop: local step, then global step, warm-started from the last positions.
-#include <chrono>
+// The deformation loop: local step, then global step, warm-started from the last positions,
+// optionally accelerated (Anderson), with the stopping rule of convergence.hpp.
 #include <functional>
 #include <memory>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 #include "arap/constraints.hpp"
+#include "arap/convergence.hpp"
 #include "arap/local_step.hpp"
 #include "arap/model.hpp"
 #include "arap/system.hpp"
 
 namespace arap {
 
+namespace detail {
+class Anderson;
+}
+
+/// none: plain local/global iterations. anderson: Anderson acceleration of the local/global
+/// map (Peng et al. 2018), taken only when it does not raise the energy.
+enum class Acceleration { None, Anderson };
+std::optional<Acceleration> parseAcceleration(std::string_view name);
+std::string_view toString(Acceleration acceleration);
+
+struct DeformerOptions {
+  Acceleration acceleration = Acceleration::Anderson;
+  int window = 5;                        // Anderson's history length m
+  double tolerance = kDefaultTolerance;  // see convergence.hpp; ≤ 0: never converged
+};
+
 struct IterationStats {
-  double energy = 0;    // E after this iteration (rotations refit to the new positions)
-  double localMs = 0;   // local step (rotation fit + right-hand side)
-  double globalMs = 0;  // solve and scatter
+  double energy = 0;    // E after this iteration (rotations fitted to the new positions)
+  double localMs = 0;   // local steps (rotation fit + right-hand side), a rejected one included
+  double globalMs = 0;  // the solve, with gathering b and scattering x
+  double accelMs = 0;   // Anderson's extrapolation
+  double ms = 0;        // the whole iteration
+  bool accelerated = false;  // the accelerated iterate was taken
+  double residual = 0;  // RMS ‖G(x) − x‖ / diagonal at the iterate this iteration started from
 };
 
 class Deformer {
  public:
   /// `model` and `local` must outlive the deformer; `local` must have been made for `model`.
-  Deformer(const ArapModel& model, LocalStep& local);
+  Deformer(const ArapModel& model, LocalStep& local, DeformerOptions options = {});
+  ~Deformer();
+  Deformer(const Deformer&) = delete;
+  Deformer& operator=(const Deformer&) = delete;
 
   /// Builds and factors a system for the constraints' constrained set (synchronously), then
   /// applies the targets. Fails without changing anything when the system is refused.
@@ -31,13 +57,20 @@ class Deformer {
   /// Moves targets without refactoring; the constrained set must equal the system's.
   void setTargets(const Constraints& constraints);
 
-  /// Runs one local/global iteration.
+  /// Runs one local/global iteration (accelerated when the options say so).
   IterationStats iterate();
-  /// Runs up to `maxIterations`, stopping early when |E_k − E_{k−1}| ≤ tolerance · E_{k−1}
-  /// (tolerance ≤ 0 never stops early). `progress` is called after each iteration.
+  /// Iterates until converged (under options().tolerance, or `tolerance` when given) or
+  /// `maxIterations` have run. `progress` is called after each iteration.
   std::vector<IterationStats> run(
-      int maxIterations, double tolerance,
+      int maxIterations, std::optional<double> tolerance = std::nullopt,
       const std::function<void(int, const IterationStats&)>& progress = {});
+  /// Converged under the stopping rule since the last change of constraints, targets or pose.
+  bool converged() const { return monitor_.converged(); }
+  const ConvergenceMonitor& monitor() const { return monitor_; }
+
+  const DeformerOptions& options() const { return options_; }
+  /// Changes acceleration, window or tolerance; the acceleration's history starts over.
+  void setOptions(const DeformerOptions& options);
 
   /// Back to the rest pose with the targets pasted in.
   void resetPose();
@@ -47,21 +80,30 @@ class Deformer {
   const Positions& positions() const { return positions_; }
   const std::shared_ptr<const System>& system() const { return system_; }
   const Constraints& constraints() const { return constraints_; }
-  /// E of the current positions (refits rotations; cached until positions change).
+  /// E of the current positions (fits rotations; cached until positions change).
   double energy();
 
  private:
-  void ensureFit();
+  void changed();                         // the problem or the pose changed
+  void ensureFit(double& ms);             // rhs_ and energy_ for positions_
+  void scatter(const FreeVectors& free);  // free rows of positions_ ← free
+  void gatherFree();                      // free_ ← free rows of positions_
 
   const ArapModel& model_;
   LocalStep& local_;
+  DeformerOptions options_;
   std::shared_ptr<const System> system_;
   Constraints constraints_;
   Positions positions_;
   Positions rhs_;
   bool fitValid_ = false;  // rhs_ and energy_ belong to positions_
   double energy_ = 0;
-  double fitMs_ = 0;
+  double diagonal_ = 1;
+  FreeVectors free_;                      // free rows of positions_
+  FreeVectors constrained_;               // L_fc x_c for the current targets
+  FreeVectors b_, image_, extrapolated_;  // scratch: b_f − L_fc x_c, G(x), Anderson's iterate
+  std::unique_ptr<detail::Anderson> anderson_;
+  ConvergenceMonitor monitor_;
 };
 
 }  // namespace arap

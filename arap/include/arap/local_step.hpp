@@ -5,6 +5,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "arap/mesh.hpp"
 #include "arap/model.hpp"
@@ -43,6 +44,14 @@ Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& covariance);
 /// previous iteration; the identity when there is none) and receives V. Same result, fewer
 /// Jacobi sweeps when the guess is close.
 Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& covariance, Eigen::Matrix3d& basis);
+
+/// The same, warm-started from a nearby rotation `guess` (a unit quaternion, updated in place):
+/// Newton steps on tr(R S) over R = R_guess exp([ω]×), which converge quadratically from a
+/// close guess, such as the vertex's rotation of the previous iteration. Falls back to the
+/// robust fit above when the guess is far (the Newton model is not concave there) or the
+/// covariance is degenerate (rank ≤ 1, or a reflection with two equal small singular values).
+/// Returns the rotation; `guess` receives it.
+Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& covariance, Eigen::Quaterniond& guess);
 
 /// E(current) with rotations refit from `current` (the energy reported beside a result).
 double arapEnergy(const ArapModel& model, const Positions& current);

@@ -17,6 +17,28 @@ namespace arap {
 /// otherwise (logged once). Cholmod forces the supernodal factorization.
 enum class SolverKind { Auto, Cholmod, CholmodSimplicial, Eigen };
 
+/// Fill-reducing orderings. Auto is METIS's nested dissection where the build has it (the
+/// least fill on surface meshes, see computeOrdering), else AMD.
+enum class OrderingMethod { Auto, Amd, Metis };
+
+/// A fill-reducing ordering of the whole mesh's Laplacian, computed once per mesh (and choice
+/// of weights): every System of the mesh restricts it to its free vertices instead of ordering
+/// again, so a change of constraints pays only for the symbolic and numeric factorization.
+struct Ordering {
+  std::vector<std::int32_t> order;  // #V: the vertices in elimination order (empty: none)
+  std::string method;               // "metis", "amd" or "none"
+  double ms = 0;                    // time it took
+};
+
+/// Orders L's pattern. Without CHOLMOD in the build it returns an empty ordering ("none") and
+/// each System orders on its own.
+std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model,
+                                                OrderingMethod method = OrderingMethod::Auto);
+
+/// n_f by 3, one column per coordinate, rows in freeVertices() order: the layout the sparse
+/// solver reads and writes without copies.
+using FreeVectors = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+
 /// Where the non-zeros of a square sparse matrix fall, counted on a size × size grid
 /// (row-major, row 0 at the top), for showing a sparsity pattern.
 struct SparsityImage {
@@ -27,23 +49,36 @@ struct SparsityImage {
 class System {
  public:
   /// Builds L (from the model's weights), eliminates the constrained rows and columns, and
-  /// factors L_ff. Refused, with a message naming the problem, when no vertex is free, when a
-  /// connected component has free vertices but no constrained one, or when L_ff is not positive
-  /// definite. Safe to call on a worker thread: it only reads the model.
+  /// factors L_ff, in the order `ordering` gives (computed here when null; its time then counts
+  /// in factorizeMs()). Refused, with a message naming the problem, when no vertex is free,
+  /// when a connected component has free vertices but no constrained one, or when L_ff is not
+  /// positive definite. Safe to call on a worker thread: it only reads the model.
   static Result<std::shared_ptr<const System>> build(const ArapModel& model,
                                                      std::span<const std::uint8_t> constrained,
-                                                     SolverKind kind = SolverKind::Auto);
+                                                     SolverKind kind = SolverKind::Auto,
+                                                     std::shared_ptr<const Ordering> ordering = {});
   virtual ~System() = default;
 
-  /// `positions` (#V by 3) holds the targets in its constrained rows; overwrites its free rows
-  /// with the solution for the right-hand side `rhs` (#V by 3, the local step's b).
-  virtual void solve(const Positions& rhs, Positions& positions) const = 0;
+  /// L_fc x_c, reading the targets x_c from the constrained rows of `positions` (#V by 3).
+  /// Depends only on the targets: compute it again when they move, not every iteration.
+  void constrainedTerm(const Positions& positions, FreeVectors& out) const;
+  /// x = L_ff⁻¹ b. Reuses workspaces kept in the system, so one caller at a time: a system
+  /// may be built on one thread and used on another, but not solved on two at once.
+  virtual void solve(const FreeVectors& b, FreeVectors& x) const = 0;
+  /// Convenience for one-off solves: `positions` (#V by 3) holds the targets in its
+  /// constrained rows; overwrites its free rows with the solution for the local step's b.
+  void solve(const Positions& rhs, Positions& positions) const;
 
   std::size_t freeCount() const { return freeVertices_.size(); }
   const std::vector<std::uint32_t>& freeVertices() const { return freeVertices_; }
   const std::vector<std::uint8_t>& constrainedMask() const { return constrained_; }
   const std::string& solverName() const { return solverName_; }
+  /// Everything from the mask to a usable factor: assembly, ordering (when it was not given),
+  /// symbolic analysis and numeric factorization.
   double factorizeMs() const { return factorizeMs_; }
+  /// The ordering's share of factorizeMs() (0 when it was given), and its method.
+  double orderingMs() const { return orderingMs_; }
+  const std::string& orderingName() const { return orderingName_; }
   /// Non-zeros of L_ff (lower triangle) and of its Cholesky factor.
   std::size_t matrixNonZeros() const { return matrixNonZeros_; }
   std::size_t factorNonZeros() const { return factorNonZeros_; }
@@ -53,10 +88,18 @@ class System {
   const SparsityImage& factorPattern() const { return factorPattern_; }
 
  protected:
+  struct Coupling {  // one entry of −L_fc: free row, constrained vertex, weight w
+    std::uint32_t row, vertex;
+    double weight;
+  };
+
   std::vector<std::uint32_t> freeVertices_;  // free index → vertex
   std::vector<std::uint8_t> constrained_;    // #V
+  std::vector<Coupling> coupling_;           // sorted by row
   std::string solverName_;
+  std::string orderingName_;
   double factorizeMs_ = 0;
+  double orderingMs_ = 0;
   std::size_t matrixNonZeros_ = 0;
   std::size_t factorNonZeros_ = 0;
   SparsityImage matrixPattern_;
