@@ -3,6 +3,7 @@
 #include <exception>
 #include <iostream>
 
+#include "arap/trace.hpp"
 #include "commands.hpp"
 
 namespace app {
@@ -15,6 +16,25 @@ int badInput(const std::string& message) {
 int internalFailure(const std::string& message) {
   std::cerr << "error: " << message << '\n';
   return 1;
+}
+
+void addTraceOption(CLI::App* cmd, std::string& path) {
+  cmd->add_option("--trace", path,
+                  "write a Chrome trace-event file (JSON) of this run: open it in the Perfetto UI "
+                  "or chrome://tracing");
+}
+
+int runTraced(const std::string& path, const char* name, const std::function<int()>& run) {
+  if (path.empty()) return run();
+  arap::trace::start();
+  int status = 0;
+  {
+    arap::trace::Scope scope(name, "command");
+    status = run();
+  }
+  auto written = arap::trace::finish(path);
+  if (!written && status == 0) return badInput(written.error().message);
+  return status;
 }
 
 }  // namespace app

@@ -25,6 +25,7 @@ struct BenchArgs {
   std::string weights = "cotan_clamped";
   std::string energy = "spokes";
   std::string output;
+  std::string trace;
 };
 
 double msSince(std::chrono::steady_clock::time_point start) {
@@ -148,7 +149,12 @@ void registerBench(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--weights", args->weights, "cotan, cotan_clamped or uniform");
   cmd->add_option("--energy", args->energy, "spokes or spokes_and_rims");
   cmd->add_option("-o,--output", args->output, "also write the JSON here");
-  cmd->callback([args, &runner] { runner.run = [args] { return runBench(*args); }; });
+  addTraceOption(cmd, args->trace);
+  cmd->callback([args, &runner] {
+    runner.run = [args] {
+      return runTraced(args->trace, "bench", [&] { return runBench(*args); });
+    };
+  });
 }
 
 }  // namespace app

@@ -23,6 +23,7 @@ struct DeformArgs {
   std::string meshRoot;
   std::string output;
   std::string report;
+  std::string trace;
 };
 
 bool writableMeshExtension(const std::filesystem::path& p) {
@@ -98,7 +99,12 @@ void registerDeform(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--mesh-root", args->meshRoot, "folder the scenario's mesh path is relative to");
   cmd->add_option("-o,--output", args->output, "deformed mesh (.obj or .ply)");
   cmd->add_option("--report", args->report, "JSON report: timings and energy per iteration");
-  cmd->callback([args, &runner] { runner.run = [args] { return runDeform(*args); }; });
+  addTraceOption(cmd, args->trace);
+  cmd->callback([args, &runner] {
+    runner.run = [args] {
+      return runTraced(args->trace, "deform", [&] { return runDeform(*args); });
+    };
+  });
 }
 
 }  // namespace app

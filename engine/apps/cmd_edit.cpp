@@ -22,6 +22,7 @@ struct EditArgs {
   int iterations = 4;
   std::string present;
   bool validation = false;
+  std::string trace;
 };
 
 /// "1280x800" → width, height; false on anything else.
@@ -77,7 +78,10 @@ void registerEdit(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--present", args->present,
                   "fifo or mailbox (default: fifo in a session, mailbox in a replay)");
   cmd->add_flag("--validation", args->validation, "Vulkan validation layer");
-  cmd->callback([args, &runner] { runner.run = [args] { return runEdit(*args); }; });
+  addTraceOption(cmd, args->trace);
+  cmd->callback([args, &runner] {
+    runner.run = [args] { return runTraced(args->trace, "edit", [&] { return runEdit(*args); }); };
+  });
 }
 
 }  // namespace app

@@ -6,12 +6,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <vector>
 
 #include <sys/resource.h>
 #include <nlohmann/json.hpp>
 
 #include "arap/mesh_io.hpp"
+#include "arap/trace.hpp"
 #include "commands.hpp"
 #include "deform_job.hpp"
 #include "engine/gpu/context.hpp"
@@ -34,6 +36,7 @@ struct RenderArgs {
   std::string device;
   bool showRest = false;
   int timings = 0;
+  std::string trace;
 };
 
 constexpr std::uint32_t kMaxSide = 8192;
@@ -80,6 +83,7 @@ void printTimings(engine::render::Renderer& renderer, const engine::render::Rend
   std::vector<double> wall, normals, scene, ssao, blur, composite, total;
   const double cpuStart = processCpuMs();
   for (int i = 0; i < frames; ++i) {
+    arap::trace::Scope scope("frame", "render");
     const auto start = Clock::now();
     renderer.context().submitAndWait([&](const vk::raii::CommandBuffer& cmd) {
       renderer.record(cmd, mesh, settings, target.output());
@@ -135,6 +139,7 @@ int runRender(const RenderArgs& args) {
   arap::Positions pose;
   std::vector<r::VertexFlag> flags;
   if (lowerExtension(input) == ".json") {
+    arap::trace::Scope scope("load and deform", "load");
     DeformOptions options;
     options.scenarioPath = input;
     options.meshRoot = args.meshRoot;
@@ -147,6 +152,7 @@ int runRender(const RenderArgs& args) {
     pose = std::move(result->deformed);
     flags = constraintFlags(result->scenario.constraints, rest.vertexCount());
   } else {
+    arap::trace::Scope scope("load", "load");
     auto mesh = arap::readMesh(input);
     if (!mesh) return badInput(mesh.error().message);
     rest = std::move(*mesh);
@@ -154,6 +160,7 @@ int runRender(const RenderArgs& args) {
     flags.assign(rest.vertexCount(), r::VertexFlag::Free);
   }
 
+  std::optional<arap::trace::Scope> setup(std::in_place, "device and pipelines", "setup");
   engine::gpu::ContextOptions contextOptions;
   contextOptions.deviceName = args.device;
   auto context = engine::gpu::Context::create(contextOptions);
@@ -162,6 +169,7 @@ int runRender(const RenderArgs& args) {
   r::RenderMesh mesh(renderer, rest);
   mesh.setPositions(pose);
   mesh.setFlags(flags);
+  setup.reset();
 
   // Frame the rest pose and the deformed one together so that neither is cut off.
   r::Bounds bounds = r::boundsOf(rest.positions);
@@ -170,8 +178,14 @@ int runRender(const RenderArgs& args) {
   settings.camera = r::homeView(bounds, args.width, args.height);
   settings.showRest = args.showRest;
   r::OffscreenTarget target(renderer, args.width, args.height);
+  std::optional<arap::trace::Scope> frame(std::in_place, "frame", "render");
   const r::RgbaImage image = r::renderToImage(renderer, mesh, settings, target);
-  if (auto written = r::writePng(output, image); !written) return badInput(written.error().message);
+  frame.reset();
+  {
+    arap::trace::Scope scope("write PNG", "io");
+    if (auto written = r::writePng(output, image); !written)
+      return badInput(written.error().message);
+  }
   if (args.timings > 0) printTimings(renderer, mesh, settings, target, args.timings, input);
   std::fprintf(stderr, "wrote %s (%u×%u, %u triangles, %s)\n", output.string().c_str(), args.width,
                args.height, mesh.triangleCount(), (*context)->deviceName().c_str());
@@ -199,7 +213,12 @@ void registerRender(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--timings", args->timings,
                   "render N more frames and print their GPU pass and wall-clock times (JSON)")
       ->check(CLI::NonNegativeNumber);
-  cmd->callback([args, &runner] { runner.run = [args] { return runRender(*args); }; });
+  addTraceOption(cmd, args->trace);
+  cmd->callback([args, &runner] {
+    runner.run = [args] {
+      return runTraced(args->trace, "render", [&] { return runRender(*args); });
+    };
+  });
 }
 
 }  // namespace app

@@ -19,6 +19,12 @@ void registerExample(CLI::App& app, CommandRunner& runner);
 void registerRender(CLI::App& app, CommandRunner& runner);  // only in Vulkan builds
 void registerEdit(CLI::App& app, CommandRunner& runner);    // only in editor builds
 
+/// Adds `--trace FILE.json` to `cmd`: where runTraced writes the command's trace.
+void addTraceOption(CLI::App* cmd, std::string& path);
+/// Runs `run` inside a span named `name`, recording a Chrome trace into `path` (none when empty).
+/// A trace that cannot be written turns a success into exit status 2.
+int runTraced(const std::string& path, const char* name, const std::function<int()>& run);
+
 /// Prints "error: <message>" on stderr and returns 2 (bad input).
 int badInput(const std::string& message);
 /// Prints "error: <message>" on stderr and returns 1 (internal failure).

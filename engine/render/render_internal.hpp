@@ -76,6 +76,10 @@ struct Renderer::Impl {
   vk::raii::Pipeline compositePipeline = nullptr;
 
   std::vector<gpu::TimestampQueries> timers;  // one per frame slot
+  // Traces: when each slot's frame was recorded (trace clock, µs; < 0: not traced), and where
+  // the last traced GPU frame ended, so that frames on the GPU track never overlap.
+  std::vector<double> recordedUs;
+  double gpuEndUs = 0;
   std::unique_ptr<FrameTargets> targets;
   PassTimes last;
 };

@@ -1,11 +1,13 @@
 #include "engine/render/renderer.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include "arap/trace.hpp"
 #include "engine/render/render_internal.hpp"
 #include "render_shared.h"
 
@@ -113,9 +115,13 @@ OutputTarget Renderer::createOutputTarget(vk::ImageView view, vk::Extent2D exten
 void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh,
                       const FrameSettings& settings, const OutputTarget& output,
                       std::uint32_t frameSlot, const OverlayRecorder& overlay) {
+  arap::trace::Scope traceScope("record passes", "render");
   Impl& r = *impl_;
   RenderMesh::Impl& m = mesh.impl();
   assert(frameSlot < r.timers.size());
+  // The device's clock is not calibrated against the trace's: a traced GPU frame is placed at
+  // the time it was recorded (its submission follows at once), or after the previous one.
+  r.recordedUs[frameSlot] = arap::trace::enabled() ? arap::trace::nowUs() : -1.0;
   const vk::Extent2D extent = output.extent();
   if (!r.targets || r.targets->extent != extent) {
     if (r.targets) r.context.device().waitIdle();
@@ -248,6 +254,27 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
   timer.write(cmd, 5);
 }
 
+namespace {
+
+/// The passes of one frame on the trace's "GPU" track, from the timestamps `ms` (since slot 0).
+void traceGpuPasses(Renderer::Impl& r, std::uint32_t frameSlot, const std::vector<double>& ms) {
+  const double recorded = r.recordedUs[frameSlot];
+  r.recordedUs[frameSlot] = -1.0;
+  if (recorded < 0 || !arap::trace::enabled() || ms.size() != kTimestampCount) return;
+  const int track = arap::trace::track("GPU");
+  const double start = std::max(recorded, r.gpuEndUs);
+  constexpr std::array<const char*, kTimestampCount - 1> kNames{"normals", "scene", "ssao", "blur",
+                                                                "composite"};
+  arap::trace::complete(track, "GPU frame", "gpu", start, 1e3 * ms.back());
+  for (std::uint32_t i = 0; i + 1 < kTimestampCount; ++i)
+    if (ms[i + 1] > ms[i])
+      arap::trace::complete(track, kNames[i], "gpu", start + 1e3 * ms[i],
+                            1e3 * (ms[i + 1] - ms[i]));
+  r.gpuEndUs = start + 1e3 * ms.back();
+}
+
+}  // namespace
+
 PassTimes Renderer::collectTimings(std::uint32_t frameSlot) {
   assert(frameSlot < impl_->timers.size());
   const std::vector<double> ms = impl_->timers[frameSlot].readMilliseconds();
@@ -259,6 +286,7 @@ PassTimes Renderer::collectTimings(std::uint32_t frameSlot) {
     times.blur = ms[4] - ms[3];
     times.composite = ms[5] - ms[4];
   }
+  traceGpuPasses(*impl_, frameSlot, ms);
   impl_->last = times;
   return times;
 }

@@ -309,6 +309,7 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
   timers.reserve(options.framesInFlight);
   for (std::uint32_t i = 0; i < options.framesInFlight; ++i)
     timers.emplace_back(context, kTimestampCount);
+  recordedUs.assign(options.framesInFlight, -1.0);
 }
 
 }  // namespace engine::render

@@ -11,6 +11,7 @@
 
 #include "arap/mesh_io.hpp"
 #include "arap/scenario.hpp"
+#include "arap/trace.hpp"
 
 namespace engine::ui {
 
@@ -46,6 +47,7 @@ EditorApp::~EditorApp() {
 }
 
 arap::Result<void> EditorApp::init() {
+  arap::trace::Scope scope("editor setup", "setup");
   if (!options_.replay.empty()) {
     auto script = loadScript(options_.replay);
     if (!script) return script.error();
@@ -75,6 +77,7 @@ arap::Result<void> EditorApp::init() {
 }
 
 arap::Result<void> EditorApp::loadInput() {
+  arap::trace::Scope scope("load", "load");
   arap::Mesh mesh;
   arap::EnergyType energy = arap::EnergyType::Spokes;
   arap::WeightType weights = arap::WeightType::Cotan;

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
@@ -10,6 +11,7 @@
 #include <imgui.h>
 
 #include "arap/mesh_io.hpp"
+#include "arap/trace.hpp"
 #include "engine/render/png.hpp"
 #include "engine/ui/editor_app.hpp"
 
@@ -111,10 +113,14 @@ void EditorApp::updateFlags() {
 }
 
 bool EditorApp::frame() {
+  arap::trace::Scope frameScope("frame", "frame");
   const auto& device = context_->device();
   // One frame in flight: the mesh buffers are written by the host below.
-  if (device.waitForFences({*inFlight_}, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
-    throw std::runtime_error("waiting for the frame fence failed");
+  {
+    arap::trace::Scope scope("wait for the GPU", "frame");
+    if (device.waitForFences({*inFlight_}, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
+      throw std::runtime_error("waiting for the frame fence failed");
+  }
   FrameSample sample;
   sample.frame = frame_;
   if (submitted_) {
@@ -146,7 +152,9 @@ bool EditorApp::frame() {
   lastFrameStart_ = now;
   tools_.update(script_ ? 1.0 / 60.0 : std::min(seconds, 0.1));
 
+  std::optional<arap::trace::Scope> solveScope(std::in_place, "solve", "solve");
   const StepStats step = solver_->step(options_.iterationsPerFrame, tolerance_);
+  solveScope.reset();
   if (step.iterations > 0) {
     lastStep_ = step;
     poseDirty_ = true;
@@ -160,6 +168,7 @@ bool EditorApp::frame() {
     if (energyHistory_.size() > 240) energyHistory_.erase(energyHistory_.begin());
   }
 
+  std::optional<arap::trace::Scope> uploadScope(std::in_place, "upload", "frame");
   const auto upload = Clock::now();
   if (flagsDirty_) updateFlags();
   if (poseDirty_) {
@@ -171,7 +180,9 @@ bool EditorApp::frame() {
     poseDirty_ = false;
   }
   sample.uploadMs = msSince(upload);
+  uploadScope.reset();
 
+  std::optional<arap::trace::Scope> panelScope(std::in_place, "panels", "frame");
   ImGui_ImplVulkan_NewFrame();
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();
@@ -179,6 +190,7 @@ bool EditorApp::frame() {
   if (quitDialog_) drawQuitDialog();
   drawOverlay();
   ImGui::Render();
+  panelScope.reset();
 
   renderFrame();
   if (!script_) autosave();
@@ -269,6 +281,7 @@ void EditorApp::renderFrame() {
   const vk::SubmitInfo submit{*imageAvailable_, waitStage, raw, finished};
   bool outOfDate = false;
   {
+    arap::trace::Scope scope("submit and present", "frame");
     std::lock_guard lock(context_->queueMutex());
     context_->queue().submit(submit, *inFlight_);
     submitted_ = true;
