@@ -1,41 +1,51 @@
 #version 450
-// Spokes (Sorkine & Alexa 2007): per vertex i, S_i = Σ_j w_ij (p_i − p_j)(p'_i − p'_j)ᵀ, R_i its
-// closest rotation, and optionally E_i = Σ_j w_ij ‖(p'_i − p'_j) − R_i (p_i − p_j)‖².
+// Spokes (Sorkine & Alexa 2007) and sr_arap (Levi & Gotsman 2014): per vertex i, the covariance
+// A_i = Σ_j w_ij (p'_j − p'_i)(p_j − p_i)ᵀ, plus s_i Σ_j R_j (the last fit's rotations) for
+// sr_arap; R_i its closest rotation, warm-started from the last one; and with kEnergy
+// E_i = Σ_j w_ij ‖(p'_j − p'_i) − R_i (p_j − p_i)‖² (sr_arap's smoothing term is added by the
+// right-hand-side pass, which sees the neighbours' new rotations).
 #include "arap_local.glsl"
 
-layout(std430, binding = kBindPositions) readonly buffer Positions { float positions[]; };
-layout(std430, binding = kBindRotations) writeonly buffer Rotations { float rotations[]; };
+layout(binding = kBindFitEntries) uniform samplerBuffer fitEntries;
+layout(binding = kBindSelfTerms) uniform samplerBuffer selfTerms;
+layout(std430, binding = kBindQuaternions) writeonly buffer Quaternions { vec4 quaternions[]; };
 layout(std430, binding = kBindEnergy) writeonly buffer Energy { float energy[]; };
 
-vec3 currentAt(uint i) { return vec3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]); }
-
 void main() {
-  uint i = gl_GlobalInvocationID.x;
-  if (i >= pc.vertexCount) return;
-  vec3 pi = restAt(i), qi = currentAt(i);
-  uint begin = offsets[i], end = offsets[i + 1];
-  mat3 s = mat3(0.0);
+  uint i;
+  if (!fittedVertex(i)) return;
+  vec3 qi = positionAt(i);
+  uint begin = offsetAt(i), end = offsetAt(i + 1);
+  mat3 a = mat3(0.0);
   for (uint k = begin; k < end; ++k) {
-    uint j = neighbors[k];
-    s += edgeWeights[k] * outerProduct(pi - restAt(j), qi - currentAt(j));
+    vec4 f = texelFetch(fitEntries, int(k));
+    a += outerProduct(positionAt(neighborAt(k)) - qi, f.w * f.xyz);
   }
-  mat3 r = closestRotation(s);
-  uint o = 9 * i;  // row-major
-  rotations[o] = r[0][0];
-  rotations[o + 1] = r[1][0];
-  rotations[o + 2] = r[2][0];
-  rotations[o + 3] = r[0][1];
-  rotations[o + 4] = r[1][1];
-  rotations[o + 5] = r[2][1];
-  rotations[o + 6] = r[0][2];
-  rotations[o + 7] = r[1][2];
-  rotations[o + 8] = r[2][2];
-  if (pc.computeEnergy == 0) return;
+  if (kSmoothing) {
+    // Σ_j R_j from the ten distinct products of the quaternions (R is quadratic in q).
+    vec4 d = vec4(0.0);  // xx, yy, zz, ww
+    vec3 o = vec3(0.0);  // xy, xz, yz
+    vec3 s = vec3(0.0);  // xw, yw, zw
+    for (uint k = begin; k < end; ++k) {
+      vec4 r = lastRotationOf(neighborAt(k));
+      d += r * r;
+      o += r.xxy * r.yzz;
+      s += r.xyz * r.w;
+    }
+    float c = texelFetch(selfTerms, int(i)).w;
+    a += c * mat3(d.w + d.x - d.y - d.z, 2.0 * (o.x + s.z), 2.0 * (o.y - s.y),
+                  2.0 * (o.x - s.z), d.w - d.x + d.y - d.z, 2.0 * (o.z + s.x),
+                  2.0 * (o.y + s.y), 2.0 * (o.z - s.x), d.w - d.x - d.y + d.z);
+  }
+  vec4 q = fitRotation(i, a, lastRotationOf(i));
+  quaternions[pc.writeBase + i] = q;
+  if (!kEnergy) return;
+  mat3 r = quatToMat(q);
   float e = 0.0;
   for (uint k = begin; k < end; ++k) {
-    uint j = neighbors[k];
-    vec3 d = (qi - currentAt(j)) - r * (pi - restAt(j));
-    e += edgeWeights[k] * dot(d, d);
+    vec4 f = texelFetch(fitEntries, int(k));
+    vec3 d = (positionAt(neighborAt(k)) - qi) - r * f.xyz;
+    e += f.w * dot(d, d);
   }
   energy[i] = e;
 }

@@ -1,11 +1,14 @@
-// gpu_bench [MESH...] [--reps N] [--iterations N]: the local step (spokes, cotan_clamped) on the
-// GPU, on the CPU (arap::makeCpuLocalStep, all cores) and as a scalar single-thread loop, then
-// whole local/global iterations of the bend rule with each step. Prints JSON, milliseconds as
-// medians over the repetitions.
+// gpu_bench [MESH...] [--tube VERTICES] [--energy NAME] [--reps N] [--iterations N]: the local
+// step (cotan_clamped weights; spokes unless --energy says otherwise) on the GPU, on the CPU
+// (arap::makeCpuLocalStep, all cores) and as a scalar single-thread spokes loop, then whole
+// local/global iterations of the bend rule with each step. --tube adds a generated tube of about
+// that many vertices (e.g. 1000000). Prints JSON, milliseconds as medians over the repetitions.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -36,16 +39,32 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
 }
 
+// CPU time of the whole process, every thread (lavapipe's included), in milliseconds. On a
+// machine shared with other work, wall time mostly measures the neighbours; this does not.
+double processCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+struct Timing {
+  double wallMs = 0;  // median
+  double cpuMs = 0;   // median of the process CPU time per call
+};
+
+// f(r) for r = 0 .. reps − 1 after one warm-up call (first dispatches and page faults).
 template <class F>
-double timeMedian(int reps, F&& f) {
-  f();  // warm-up: first dispatches and page faults
-  std::vector<double> ms;
+Timing timeMedian(int reps, F&& f) {
+  f(reps);
+  std::vector<double> wall, cpu;
   for (int r = 0; r < reps; ++r) {
-    auto t = Clock::now();
-    f();
-    ms.push_back(msSince(t));
+    const auto t = Clock::now();
+    const double c = processCpuMs();
+    f(r);
+    cpu.push_back(processCpuMs() - c);
+    wall.push_back(msSince(t));
   }
-  return median(ms);
+  return {median(wall), median(cpu)};
 }
 
 // The same work as the local step, one vertex after the other on one thread, with plain loops
@@ -95,11 +114,13 @@ nlohmann::json iterations(const arap::ArapModel& model, arap::LocalStep& step,
   deformer.setSystem(system, constraints);
   deformer.iterate();  // warm-up
   deformer.resetPose();
-  std::vector<double> local, global, total;
+  std::vector<double> local, global, total, cpu;
   double energy = 0;
   for (int k = 0; k < count; ++k) {
     auto t = Clock::now();
+    const double c = processCpuMs();
     auto stats = deformer.iterate();
+    cpu.push_back(processCpuMs() - c);
     total.push_back(msSince(t));
     local.push_back(stats.localMs);
     global.push_back(stats.globalMs);
@@ -108,6 +129,7 @@ nlohmann::json iterations(const arap::ArapModel& model, arap::LocalStep& step,
   return {{"local_ms", median(local)},
           {"global_ms", median(global)},
           {"iteration_ms", median(total)},
+          {"iteration_process_cpu_ms", median(cpu)},
           {"energy_after", energy}};
 }
 
@@ -117,17 +139,33 @@ int main(int argc, char** argv) {
   std::vector<std::string> meshes;
   int reps = 20;
   int iterationCount = 10;
+  long tubeVertices = 0;
+  arap::EnergyType energyType = arap::EnergyType::Spokes;
   for (int a = 1; a < argc; ++a) {
     std::string arg = argv[a];
     if (arg == "--reps" && a + 1 < argc) {
       reps = std::atoi(argv[++a]);
     } else if (arg == "--iterations" && a + 1 < argc) {
       iterationCount = std::atoi(argv[++a]);
+    } else if (arg == "--tube" && a + 1 < argc) {
+      tubeVertices = std::atol(argv[++a]);
+    } else if (arg == "--energy" && a + 1 < argc) {
+      auto parsed = arap::parseEnergyType(argv[++a]);
+      if (!parsed) {
+        std::fprintf(stderr, "error: unknown energy '%s'\n", argv[a]);
+        return 2;
+      }
+      energyType = *parsed;
+    } else if (arg.rfind("--", 0) == 0) {
+      std::fprintf(stderr,
+                   "usage: gpu_bench [MESH...] [--tube VERTICES] [--energy NAME] [--reps N] "
+                   "[--iterations N]\n");
+      return 2;
     } else {
       meshes.push_back(arg);
     }
   }
-  if (meshes.empty()) {
+  if (meshes.empty() && tubeVertices == 0) {
     const std::filesystem::path shared = ARAP_SHARED_DIR;
     meshes = {(shared / "meshes/indorelax.obj").string(), (shared / "meshes/igea.obj").string()};
   }
@@ -140,18 +178,22 @@ int main(int argc, char** argv) {
   nlohmann::json out;
   out["device"] = context.value()->deviceName();
   out["cpu_threads"] = std::thread::hardware_concurrency();
-  out["energy"] = "spokes";
+  out["energy"] = arap::toString(energyType);
   out["weights"] = "cotan_clamped";
   out["repetitions"] = reps;
+  if (tubeVertices > 0) meshes.push_back("");  // "" stands for the generated tube
   for (const auto& path : meshes) {
-    auto mesh = arap::readMesh(path);
+    // A tube four times as long as it is round: (4s + 1) s vertices for s sides.
+    const int sides = std::max(3, static_cast<int>(std::lround(std::sqrt(tubeVertices / 4.0))));
+    auto mesh = path.empty() ? arap::Result<arap::Mesh>(arap::makeTube(4 * sides, sides))
+                             : arap::readMesh(path);
     if (!mesh) {
       std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str());
       return 2;
     }
     const arap::Scenario bend = arap::makeBendScenario(mesh.value());
-    const arap::ArapModel model = arap::buildModel(
-        std::move(mesh.value()), arap::WeightType::CotanClamped, arap::EnergyType::Spokes);
+    const arap::ArapModel model =
+        arap::buildModel(std::move(mesh.value()), arap::WeightType::CotanClamped, energyType);
     auto gpu = engine::GpuLocalStep::create(*context.value(), model);
     if (!gpu) {
       std::fprintf(stderr, "error: %s\n", gpu.error().message.c_str());
@@ -168,22 +210,29 @@ int main(int argc, char** argv) {
     }
     arap::Deformer warm(model, *cpu);
     warm.setSystem(system.value(), bend.constraints);
+    // Two consecutive iterations' poses, fitted in turn: each fit is warm-started from
+    // rotations one iteration away, as in a deformation.
     warm.run(3, 0);
-    const arap::Positions pose = warm.positions();
+    const arap::Positions poseA = warm.positions();
+    warm.run(1, 0);
+    const arap::Positions poseB = warm.positions();
+    auto pose = [&](int r) -> const arap::Positions& { return r % 2 ? poseB : poseA; };
 
     arap::Positions rhs;
     arap::Rotations rot;
     double energy = 0;
     std::vector<engine::GpuLocalStepTimings> phases;
-    const double gpuMs = timeMedian(reps, [&] { gpu.value()->fit(pose, {&rhs}); });
-    const double gpuEnergyMs = timeMedian(reps, [&] {
-      gpu.value()->fit(pose, {&rhs, nullptr, &energy});
+    const Timing gpuMs = timeMedian(reps, [&](int r) { gpu.value()->fit(pose(r), {&rhs}); });
+    const Timing gpuEnergyMs = timeMedian(reps, [&](int r) {
+      gpu.value()->fit(pose(r), {&rhs, nullptr, &energy});
       phases.push_back(gpu.value()->lastTimings());
     });
-    const double cpuMs = timeMedian(reps, [&] { cpu->fit(pose, {&rhs}); });
-    const double cpuEnergyMs = timeMedian(reps, [&] { cpu->fit(pose, {&rhs, nullptr, &energy}); });
-    const double scalarMs =
-        timeMedian(std::max(3, reps / 4), [&] { scalarLocalStep(model, pose, rot, rhs); });
+    const Timing cpuMs = timeMedian(reps, [&](int r) { cpu->fit(pose(r), {&rhs}); });
+    const Timing cpuEnergyMs = timeMedian(reps, [&](int r) {
+      cpu->fit(pose(r), {&rhs, nullptr, &energy});
+    });
+    const Timing scalarMs = timeMedian(std::max(3, reps / 4),
+                                       [&](int r) { scalarLocalStep(model, pose(r), rot, rhs); });
 
     auto phase = [&](double engine::GpuLocalStepTimings::*field) {
       std::vector<double> v;
@@ -192,14 +241,19 @@ int main(int argc, char** argv) {
     };
     using T = engine::GpuLocalStepTimings;
     nlohmann::json m;
-    m["mesh"] = std::filesystem::path(path).filename().string();
+    m["mesh"] = path.empty() ? "tube" : std::filesystem::path(path).filename().string();
     m["vertices"] = model.rest.vertexCount();
     m["faces"] = model.rest.faceCount();
-    m["local_step_ms"] = {{"gpu", gpuMs},
-                          {"gpu_with_energy", gpuEnergyMs},
-                          {"cpu", cpuMs},
-                          {"cpu_with_energy", cpuEnergyMs},
-                          {"scalar_single_thread", scalarMs}};
+    m["local_step_ms"] = {{"gpu", gpuMs.wallMs},
+                          {"gpu_with_energy", gpuEnergyMs.wallMs},
+                          {"cpu", cpuMs.wallMs},
+                          {"cpu_with_energy", cpuEnergyMs.wallMs},
+                          {"scalar_single_thread", scalarMs.wallMs}};
+    m["local_step_process_cpu_ms"] = {{"gpu", gpuMs.cpuMs},
+                                      {"gpu_with_energy", gpuEnergyMs.cpuMs},
+                                      {"cpu", cpuMs.cpuMs},
+                                      {"cpu_with_energy", cpuEnergyMs.cpuMs},
+                                      {"scalar_single_thread", scalarMs.cpuMs}};
     m["gpu_phases_ms"] = {{"convert_in", phase(&T::convertInMs)},
                           {"upload", phase(&T::uploadMs)},
                           {"rotations_and_energy", phase(&T::rotationsMs)},
@@ -207,8 +261,8 @@ int main(int argc, char** argv) {
                           {"download", phase(&T::downloadMs)},
                           {"convert_out", phase(&T::convertOutMs)},
                           {"total", phase(&T::totalMs)}};
-    m["speedup_gpu_vs_scalar"] = scalarMs / gpuMs;
-    m["speedup_gpu_vs_cpu"] = cpuMs / gpuMs;
+    m["speedup_gpu_vs_scalar"] = scalarMs.wallMs / gpuMs.wallMs;
+    m["speedup_gpu_vs_cpu"] = cpuMs.wallMs / gpuMs.wallMs;
     m["factorize_ms"] = system.value()->factorizeMs();
     m["solver"] = system.value()->solverName();
     m["iteration"] = {

@@ -1,6 +1,7 @@
 #include "backend.hpp"
 
 #ifdef ARAP_WITH_GPU
+#include "engine/gpu/context.hpp"
 #include "engine/gpu/gpu_local_step.hpp"
 #endif
 
@@ -10,7 +11,22 @@ arap::Result<BackendChoice> makeLocalStep(Backend backend, const arap::ArapModel
                                           [[maybe_unused]] const std::string& deviceName) {
   if (backend == Backend::Cpu) return BackendChoice{arap::makeCpuLocalStep(model), "cpu", ""};
 #ifdef ARAP_WITH_GPU
-  auto gpu = engine::makeGpuLocalStep(model, engine::GpuLocalStepOptions{.deviceName = deviceName});
+  auto context = engine::gpu::Context::create({.deviceName = deviceName});
+  if (!context) {
+    if (backend == Backend::Gpu) return context.error();
+    return BackendChoice{arap::makeCpuLocalStep(model), "cpu", context.error().message};
+  }
+  // A CPU device (lavapipe) runs the shaders on the same cores as the CPU step, and on this
+  // project's meshes it is not the faster of the two (gpu_bench measures both): auto keeps the
+  // GPU step for a real GPU.
+  const auto type = context.value()->properties().deviceType;
+  const bool gpuDevice = type == vk::PhysicalDeviceType::eDiscreteGpu ||
+                         type == vk::PhysicalDeviceType::eIntegratedGpu;
+  if (backend == Backend::Auto && !gpuDevice)
+    return BackendChoice{arap::makeCpuLocalStep(model), "cpu",
+                         context.value()->deviceName() +
+                             " runs on the CPU, where the CPU step is faster"};
+  auto gpu = engine::GpuLocalStep::create(std::move(context.value()), model);
   if (gpu.ok()) return BackendChoice{std::move(gpu.value()), "gpu", ""};
   if (backend == Backend::Gpu) return gpu.error();
   return BackendChoice{arap::makeCpuLocalStep(model), "cpu", gpu.error().message};

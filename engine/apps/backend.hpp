@@ -1,5 +1,6 @@
 #pragma once
-// Chooses the local step by name: cpu, gpu, or auto (the GPU when a Vulkan device is present).
+// Chooses the local step by name: cpu, gpu, or auto (the GPU step on a discrete or integrated
+// GPU, the CPU step otherwise, lavapipe included).
 #include <memory>
 #include <string>
 
@@ -19,9 +20,10 @@ struct BackendChoice {
 
 /// `--backend` values accepted by the tools.
 inline const char* kBackendHelp =
-    "local step: cpu, gpu or auto (GPU when a Vulkan device is present)";
+    "local step: cpu, gpu or auto (GPU on a discrete or integrated GPU, else CPU)";
 
-/// Gpu fails (exit 2 in the tools) when no Vulkan device is usable; Auto falls back to the CPU.
+/// Gpu fails (exit 2 in the tools) when no Vulkan device is usable; Auto falls back to the CPU
+/// and says why in `reason`.
 arap::Result<BackendChoice> makeLocalStep(Backend backend, const arap::ArapModel& model,
                                           const std::string& deviceName = {});
 

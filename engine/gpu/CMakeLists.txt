@@ -11,7 +11,6 @@ target_link_libraries(arap_gpu PUBLIC arap_core Vulkan::Vulkan PRIVATE arap_warn
 target_precompile_headers(arap_gpu PRIVATE <vulkan/vulkan_raii.hpp>)
 arap_embed_shaders(TARGET arap_gpu SOURCES
   ${PROJECT_SOURCE_DIR}/shaders/arap_rotations_spokes.comp
-  ${PROJECT_SOURCE_DIR}/shaders/arap_rhs_spokes.comp
   ${PROJECT_SOURCE_DIR}/shaders/arap_rotations_rims.comp
-  ${PROJECT_SOURCE_DIR}/shaders/arap_rhs_rims.comp
+  ${PROJECT_SOURCE_DIR}/shaders/arap_rhs.comp
   ${PROJECT_SOURCE_DIR}/shaders/arap_normals.comp)

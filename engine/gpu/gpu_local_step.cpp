@@ -1,11 +1,14 @@
 #include "engine/gpu/gpu_local_step.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <chrono>
 #include <optional>
 #include <span>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "arap_shared.h"
 #include "engine/gpu/buffer.hpp"
@@ -24,14 +27,11 @@ using gpu::MemoryIntent;
 const std::uint32_t kRotationsSpokes[] = {
 #include "shaders/arap_rotations_spokes.comp.inc"
 };
-const std::uint32_t kRhsSpokes[] = {
-#include "shaders/arap_rhs_spokes.comp.inc"
-};
 const std::uint32_t kRotationsRims[] = {
 #include "shaders/arap_rotations_rims.comp.inc"
 };
-const std::uint32_t kRhsRims[] = {
-#include "shaders/arap_rhs_rims.comp.inc"
+const std::uint32_t kRhs[] = {
+#include "shaders/arap_rhs.comp.inc"
 };
 const std::uint32_t kNormals[] = {
 #include "shaders/arap_normals.comp.inc"
@@ -49,6 +49,14 @@ std::vector<float> toFloat(std::span<const double> in) {
   toFloat(in, out.data());
   return out;
 }
+// Positions (#V by 3) as the shaders read them: #V × (x, y, z, 0) floats relative to `origin`,
+// the difference taken in double so that a mesh far from zero keeps its float precision.
+void toDevice(const arap::Positions& p, const Eigen::Vector3d& origin, float* out) {
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    for (int c = 0; c < 3; ++c) out[4 * i + c] = static_cast<float>(p(i, c) - origin[c]);
+    out[4 * i + 3] = 0.0f;
+  }
+}
 
 double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -63,6 +71,85 @@ void memoryBarrier(const vk::raii::CommandBuffer& cmd, vk::PipelineStageFlags sr
   cmd.pipelineBarrier(srcStage, dstStage, {}, vk::MemoryBarrier(srcAccess, dstAccess), {}, {});
 }
 
+using Vec3 = Eigen::Vector3d;
+
+// What the shaders read per one-ring entry and per vertex, made once per model in double (see
+// arap_shared.h): the covariance is A_i = Σ_j (q_j − q_i) (w e)ᵀ, the right-hand side
+// b_i = R_i c_i + Σ_j R_j g_ij.
+struct Entries {
+  std::vector<float> fit;   // 4 per entry: e, w
+  std::vector<float> rhs;   // 4 per entry: g, 0
+  std::vector<float> self;  // 4 per vertex: c, s
+};
+
+Entries makeEntries(const arap::ArapModel& model) {
+  const arap::Topology& t = model.topology;
+  const arap::Positions& p = model.rest.positions;
+  const std::size_t n = t.vertexCount(), entries = t.neighbors.size();
+  std::vector<Vec3> m(entries, Vec3::Zero()), g(entries, Vec3::Zero()), c(n, Vec3::Zero());
+  std::vector<double> w(entries, 1.0);
+  auto at = [&](std::uint32_t i) -> Vec3 { return p.row(i).transpose(); };
+  if (model.energyType != arap::EnergyType::SpokesAndRims) {
+    for (std::uint32_t i = 0; i < n; ++i)
+      for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
+        const Vec3 e = at(t.neighbors[k]) - at(i);
+        m[k] = e;
+        w[k] = model.edgeWeights[k];
+        g[k] = -0.5 * w[k] * e;
+        c[i] += g[k];
+      }
+  } else {
+    const arap::Triangles& tri = model.rest.triangles;
+    auto entryOf = [&](std::uint32_t i, std::uint32_t j) {
+      for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k)
+        if (t.neighbors[k] == j) return k;
+      assert(false && "a face corner missing from the one-ring");
+      return t.offsets[i];
+    };
+    for (std::uint32_t i = 0; i < n; ++i)
+      for (std::uint32_t f = t.faceOffsets[i]; f < t.faceOffsets[i + 1]; ++f) {
+        const std::uint32_t face = t.faceIds[f];
+        // S_i's rim edges regrouped by neighbour: c (p_a − p_b)(q_a − q_b)ᵀ with
+        // q_a − q_b = (q_a − q_i) − (q_b − q_i) gives c (p_a − p_b) to m_ia and its opposite
+        // to m_ib.
+        int corner = 0;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t a = tri(face, (k + 1) % 3), b = tri(face, (k + 2) % 3);
+          const Vec3 e = model.cornerWeights[3 * face + k] * (at(a) - at(b));
+          if (a != i) m[entryOf(i, a)] += e;
+          if (b != i) m[entryOf(i, b)] -= e;
+          if (tri(face, k) == i) corner = k;
+        }
+        // b_i gains (R_i + R_j1 + R_j2) v_f, v_f = Σ_{j∈f, j≠i} c^f_ij/3 (p_i − p_j).
+        const std::uint32_t j1 = tri(face, (corner + 1) % 3), j2 = tri(face, (corner + 2) % 3);
+        const Vec3 v = model.cornerWeights[3 * face + (corner + 2) % 3] / 3.0 * (at(i) - at(j1)) +
+                       model.cornerWeights[3 * face + (corner + 1) % 3] / 3.0 * (at(i) - at(j2));
+        c[i] += v;
+        g[entryOf(i, j1)] += v;
+        g[entryOf(i, j2)] += v;
+      }
+  }
+  Entries out;
+  out.fit.resize(4 * entries);
+  out.rhs.resize(4 * entries);
+  out.self.resize(4 * n);
+  for (std::size_t k = 0; k < entries; ++k)
+    for (int d = 0; d < 3; ++d) {
+      out.fit[4 * k + d] = static_cast<float>(m[k][d]);
+      out.fit[4 * k + 3] = static_cast<float>(w[k]);
+      out.rhs[4 * k + d] = static_cast<float>(g[k][d]);
+    }
+  for (std::size_t k = 0; k < entries; ++k)
+    out.rhs[4 * k + 3] = std::bit_cast<float>(t.neighbors[k]);
+  const bool smoothing = model.energyType == arap::EnergyType::SrArap;
+  assert(!smoothing || model.rotationSmoothing.size() == n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d) out.self[4 * i + d] = static_cast<float>(c[i][d]);
+    out.self[4 * i + 3] = smoothing ? static_cast<float>(model.rotationSmoothing[i]) : 0.0f;
+  }
+  return out;
+}
+
 }  // namespace
 
 struct GpuLocalStep::Impl {
@@ -72,7 +159,7 @@ struct GpuLocalStep::Impl {
 
   void createBuffers();
   void createPipelines();
-  void recordFit(const vk::raii::CommandBuffer& cmd, bool energy) const;
+  void recordFit(const vk::raii::CommandBuffer& cmd, bool energy, std::uint32_t parity) const;
   void recordPublish(const vk::raii::CommandBuffer& cmd) const;
   void recordPositionsUpload(const vk::raii::CommandBuffer& cmd) const;
   void submitAndWait(const vk::raii::CommandBuffer& cmd) const;
@@ -80,6 +167,7 @@ struct GpuLocalStep::Impl {
   const float* result(std::uint32_t binding) const;
   const Buffer& buffer(std::uint32_t binding) const { return buffers[binding]; }
   bool staged() const { return !buffer(sh::kBindPositions).hostVisible(); }
+  bool smoothing() const { return model.energyType == arap::EnergyType::SrArap; }
 
   // Members in creation order; destroyed in reverse, so everything made on the device goes
   // before an owned context.
@@ -87,119 +175,199 @@ struct GpuLocalStep::Impl {
   const gpu::Context& context;
   const arap::ArapModel& model;
   std::size_t vertexCount = 0;
-  std::vector<Buffer> buffers;             // indexed by binding (arap_shared.h)
+  std::vector<Buffer> buffers;                       // indexed by binding (arap_shared.h)
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // the rest pose's bounding-box centre
+  std::vector<vk::raii::BufferView> views;           // of the texel bindings, same index
   std::optional<Buffer> positionsStaging;  // where the positions buffer is not host-visible
-  std::optional<Buffer> readRotations, readRhs, readEnergy;  // likewise for the results
+  std::optional<Buffer> drawStaging;       // likewise for the drawn positions
+  // Likewise for the results.
+  std::optional<Buffer> readQuaternions, readRhs, readEnergy, readFallbacks;
   vk::raii::DescriptorSetLayout setLayout = nullptr;
   vk::raii::PipelineLayout pipelineLayout = nullptr;
-  vk::raii::Pipeline rotationsPipeline = nullptr;
-  vk::raii::Pipeline rhsPipeline = nullptr;
+  // [fallback][energy]: the Newton pass and the robust pass over its list; without, with energy.
+  vk::raii::Pipeline rotationsPipelines[2][2] = {{nullptr, nullptr}, {nullptr, nullptr}};
+  vk::raii::Pipeline rhsPipelines[2] = {nullptr, nullptr};
   vk::raii::Pipeline normalsPipeline = nullptr;
   vk::raii::DescriptorPool descriptorPool = nullptr;
   vk::raii::DescriptorSet descriptorSet = nullptr;  // freed before its pool
   std::optional<gpu::TimestampQueries> queries;
   vk::raii::CommandPool commandPool = nullptr;
-  vk::raii::CommandBuffers commands = nullptr;  // fit, fit with energy, publish; before the pool
+  // fit without / with energy writing quaternion half 1, then half 0, then publish; before the
+  // pool.
+  vk::raii::CommandBuffers commands = nullptr;
   vk::raii::Fence fence = nullptr;
+  // The quaternion half the next fit writes (the other holds the last fit's rotations).
+  std::uint32_t parity = 1;
   GpuLocalStepTimings timings;
 };
 
+// The format of each texel binding's view (arap_shared.h).
+vk::Format texelFormat(std::uint32_t binding) {
+  switch (binding) {
+    case sh::kBindOffsets:
+    case sh::kBindNeighbors:
+    case sh::kBindFaceOffsets:
+    case sh::kBindFaceIds:
+    case sh::kBindTriangles:
+      return vk::Format::eR32Uint;
+    case sh::kBindCornerWeights:
+      return vk::Format::eR32Sfloat;
+    default:
+      return vk::Format::eR32G32B32A32Sfloat;
+  }
+}
+
 void GpuLocalStep::Impl::createBuffers() {
   const arap::Topology& topo = model.topology;
-  const auto storage = vk::BufferUsageFlagBits::eStorageBuffer;
-  const auto vertex = storage | vk::BufferUsageFlagBits::eVertexBuffer;
+  using Usage = vk::BufferUsageFlagBits;
   const std::size_t n = vertexCount;
   const std::size_t faces = model.rest.faceCount();
+  const bool rims = model.energyType == arap::EnergyType::SpokesAndRims;
+  const Entries entries = makeEntries(model);
 
   auto add = [&](std::uint32_t binding, std::size_t bytes, vk::BufferUsageFlags usage) {
     assert(buffers.size() == binding);
     (void)binding;
-    // Never empty (a spokes model has no corner weights): Vulkan wants a non-zero size.
-    buffers.emplace_back(context, std::max<std::size_t>(bytes, 4), usage,
+    // Never empty (spokes needs no corner weights): Vulkan wants a non-zero size, and a texel
+    // view a whole number of texels.
+    buffers.emplace_back(context, std::max<std::size_t>(bytes, 16), usage,
                          MemoryIntent::DeviceLocal);
   };
-  add(sh::kBindOffsets, topo.offsets.size() * 4, storage);
-  add(sh::kBindNeighbors, topo.neighbors.size() * 4, storage);
-  add(sh::kBindEdgeWeights, model.edgeWeights.size() * 4, storage);
-  add(sh::kBindRest, n * 12, storage);
-  add(sh::kBindPositions, n * 12, vertex);
-  add(sh::kBindRotations, n * 36, storage);
-  add(sh::kBindRhs, n * 12, storage);
-  add(sh::kBindEnergy, n * 4, storage);
-  add(sh::kBindFaceOffsets, topo.faceOffsets.size() * 4, storage);
-  add(sh::kBindFaceIds, topo.faceIds.size() * 4, storage);
-  add(sh::kBindTriangles, faces * 12, storage | vk::BufferUsageFlagBits::eIndexBuffer);
-  add(sh::kBindCornerWeights, model.cornerWeights.size() * 4, storage);
-  add(sh::kBindNormals, n * 12, vertex);
+  const auto texel = Usage::eUniformTexelBuffer;
+  add(sh::kBindOffsets, topo.offsets.size() * 4, texel);
+  add(sh::kBindNeighbors, topo.neighbors.size() * 4, texel);
+  add(sh::kBindFitEntries, entries.fit.size() * 4, texel);
+  add(sh::kBindRhsEntries, entries.rhs.size() * 4, texel);
+  add(sh::kBindSelfTerms, entries.self.size() * 4, texel);
+  add(sh::kBindPositions, n * 16, texel);
+  add(sh::kBindLastQuaternions, 2 * n * 16, texel | Usage::eStorageBuffer);
+  // The rest pose and the faces serve the spokes-and-rims energy (and the normals) only.
+  add(sh::kBindRest, rims ? n * 16 : 16, texel);
+  add(sh::kBindFaceOffsets, topo.faceOffsets.size() * 4, texel);
+  add(sh::kBindFaceIds, topo.faceIds.size() * 4, texel);
+  add(sh::kBindTriangles, faces * 12, texel | Usage::eIndexBuffer);
+  add(sh::kBindCornerWeights, model.cornerWeights.size() * 4, texel);
+  // Storage: the quaternions are bound twice, as texels to read and as a buffer to write.
+  buffers.emplace_back(context, 4, Usage::eStorageBuffer, MemoryIntent::DeviceLocal);
+  add(sh::kBindRhs, n * 12, Usage::eStorageBuffer);
+  add(sh::kBindEnergy, n * 4, Usage::eStorageBuffer);
+  add(sh::kBindDrawPositions, n * 12, Usage::eStorageBuffer | Usage::eVertexBuffer);
+  add(sh::kBindNormals, n * 12, Usage::eStorageBuffer | Usage::eVertexBuffer);
+  add(sh::kBindFallbacks, 16 + n * 4, Usage::eStorageBuffer | Usage::eIndirectBuffer);
 
   auto put = [&](std::uint32_t binding, const void* data, std::size_t bytes) {
-    buffers[binding].upload(context, data, bytes);
+    if (bytes > 0) buffers[binding].upload(context, data, bytes);
   };
-  auto putFloats = [&](std::uint32_t binding, std::span<const double> values) {
-    auto floats = toFloat(values);
-    put(binding, floats.data(), floats.size() * 4);
+  auto putFloats = [&](std::uint32_t binding, const std::vector<float>& values) {
+    put(binding, values.data(), values.size() * 4);
   };
   put(sh::kBindOffsets, topo.offsets.data(), topo.offsets.size() * 4);
   put(sh::kBindNeighbors, topo.neighbors.data(), topo.neighbors.size() * 4);
-  putFloats(sh::kBindEdgeWeights, model.edgeWeights);
-  putFloats(sh::kBindRest, {model.rest.positions.data(), n * 3});
+  putFloats(sh::kBindFitEntries, entries.fit);
+  putFloats(sh::kBindRhsEntries, entries.rhs);
+  putFloats(sh::kBindSelfTerms, entries.self);
+  // Both halves start at the identity: the warm start of the first fit, and sr_arap's R_j
+  // before any fit.
+  std::vector<float> identity(8 * n, 0.0f);
+  for (std::size_t i = 0; i < 2 * n; ++i) identity[4 * i + 3] = 1.0f;
+  putFloats(sh::kBindLastQuaternions, identity);
+  if (rims) {
+    std::vector<float> rest(4 * n);
+    toDevice(model.rest.positions, origin, rest.data());
+    putFloats(sh::kBindRest, rest);
+  }
   put(sh::kBindFaceOffsets, topo.faceOffsets.data(), topo.faceOffsets.size() * 4);
   put(sh::kBindFaceIds, topo.faceIds.data(), topo.faceIds.size() * 4);
   put(sh::kBindTriangles, model.rest.triangles.data(), faces * 12);
-  putFloats(sh::kBindCornerWeights, model.cornerWeights);
+  putFloats(sh::kBindCornerWeights, toFloat(model.cornerWeights));
+
+  for (std::uint32_t b = 0; b < sh::kTexelBindingCount; ++b)
+    views.emplace_back(
+        context.device(),
+        vk::BufferViewCreateInfo({}, buffers[b].handle(), texelFormat(b), 0, VK_WHOLE_SIZE));
 
   if (staged()) {
-    positionsStaging.emplace(context, n * 12, vk::BufferUsageFlagBits::eTransferSrc,
+    positionsStaging.emplace(context, n * 16, vk::BufferUsageFlagBits::eTransferSrc,
                              MemoryIntent::Upload);
   }
-  auto readback = [&](std::optional<Buffer>& out, std::uint32_t binding) {
+  if (!buffer(sh::kBindDrawPositions).hostVisible()) {
+    drawStaging.emplace(context, n * 12, vk::BufferUsageFlagBits::eTransferSrc,
+                        MemoryIntent::Upload);
+  }
+  auto readback = [&](std::optional<Buffer>& out, std::uint32_t binding, std::size_t bytes) {
     if (!buffer(binding).hostVisible())
-      out.emplace(context, buffer(binding).size(), vk::BufferUsageFlagBits::eTransferDst,
-                  MemoryIntent::Readback);
+      out.emplace(context, bytes, vk::BufferUsageFlagBits::eTransferDst, MemoryIntent::Readback);
   };
-  readback(readRotations, sh::kBindRotations);
-  readback(readRhs, sh::kBindRhs);
-  readback(readEnergy, sh::kBindEnergy);
+  readback(readQuaternions, sh::kBindLastQuaternions, n * 16);
+  readback(readRhs, sh::kBindRhs, n * 12);
+  readback(readEnergy, sh::kBindEnergy, n * 4);
+  readback(readFallbacks, sh::kBindFallbacks, 16);
 }
 
 void GpuLocalStep::Impl::createPipelines() {
   const auto& device = context.device();
-  setLayout = gpu::makeStorageBufferSetLayout(context, sh::kBindingCount,
-                                              vk::ShaderStageFlagBits::eCompute);
+  std::vector<vk::DescriptorSetLayoutBinding> bindings;
+  for (std::uint32_t b = 0; b < sh::kBindingCount; ++b)
+    bindings.emplace_back(b,
+                          b < sh::kTexelBindingCount ? vk::DescriptorType::eUniformTexelBuffer
+                                                     : vk::DescriptorType::eStorageBuffer,
+                          1, vk::ShaderStageFlagBits::eCompute);
+  setLayout =
+      vk::raii::DescriptorSetLayout(device, vk::DescriptorSetLayoutCreateInfo({}, bindings));
   vk::PushConstantRange push(vk::ShaderStageFlagBits::eCompute, 0, sizeof(sh::LocalStepPush));
   vk::DescriptorSetLayout layouts[] = {*setLayout};
   pipelineLayout =
       vk::raii::PipelineLayout(device, vk::PipelineLayoutCreateInfo({}, layouts, push));
-  const bool spokes = model.energyType == arap::EnergyType::Spokes;
-  rotationsPipeline = gpu::makeComputePipeline(
-      context, pipelineLayout,
-      spokes ? std::span<const std::uint32_t>(kRotationsSpokes) : kRotationsRims);
-  rhsPipeline = gpu::makeComputePipeline(
-      context, pipelineLayout, spokes ? std::span<const std::uint32_t>(kRhsSpokes) : kRhsRims);
+  const bool rims = model.energyType == arap::EnergyType::SpokesAndRims;
+  const std::span<const std::uint32_t> rotations =
+      rims ? std::span<const std::uint32_t>(kRotationsRims) : kRotationsSpokes;
+  const std::uint32_t smooth = smoothing() ? 1 : 0;
+  for (std::uint32_t energy = 0; energy < 2; ++energy) {
+    for (std::uint32_t fallback = 0; fallback < 2; ++fallback) {
+      const std::uint32_t constants[] = {energy, smooth, fallback};  // kEnergy, kSmoothing, ...
+      rotationsPipelines[fallback][energy] =
+          gpu::makeComputePipeline(context, pipelineLayout, rotations, constants);
+    }
+    const std::uint32_t constants[] = {energy, smooth, 0};
+    rhsPipelines[energy] = gpu::makeComputePipeline(context, pipelineLayout, kRhs, constants);
+  }
   normalsPipeline = gpu::makeComputePipeline(context, pipelineLayout, kNormals);
 
-  vk::DescriptorPoolSize size(vk::DescriptorType::eStorageBuffer, sh::kBindingCount);
+  const vk::DescriptorPoolSize sizes[] = {
+      {vk::DescriptorType::eUniformTexelBuffer, sh::kTexelBindingCount},
+      {vk::DescriptorType::eStorageBuffer, sh::kBindingCount - sh::kTexelBindingCount}};
   descriptorPool = vk::raii::DescriptorPool(
       device,
-      vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, 1, size));
+      vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, 1, sizes));
   descriptorSet = std::move(
       vk::raii::DescriptorSets(device, vk::DescriptorSetAllocateInfo(*descriptorPool, layouts))
           .front());
   std::vector<vk::DescriptorBufferInfo> infos;
-  for (const auto& b : buffers) infos.emplace_back(b.handle(), 0, VK_WHOLE_SIZE);
+  for (std::uint32_t b = sh::kTexelBindingCount; b < sh::kBindingCount; ++b) {
+    const std::uint32_t source = b == sh::kBindQuaternions ? sh::kBindLastQuaternions : b;
+    infos.emplace_back(buffers[source].handle(), 0, VK_WHOLE_SIZE);
+  }
+  std::vector<vk::BufferView> texelViews;
+  for (const auto& v : views) texelViews.push_back(*v);
   std::vector<vk::WriteDescriptorSet> writes;
-  for (std::uint32_t b = 0; b < sh::kBindingCount; ++b)
-    writes.emplace_back(*descriptorSet, b, 0, vk::DescriptorType::eStorageBuffer, nullptr,
-                        infos[b]);
+  for (std::uint32_t b = 0; b < sh::kBindingCount; ++b) {
+    if (b < sh::kTexelBindingCount)
+      writes.emplace_back(*descriptorSet, b, 0, 1, vk::DescriptorType::eUniformTexelBuffer, nullptr,
+                          nullptr, &texelViews[b]);
+    else
+      writes.emplace_back(*descriptorSet, b, 0, vk::DescriptorType::eStorageBuffer, nullptr,
+                          infos[b - sh::kTexelBindingCount]);
+  }
   device.updateDescriptorSets(writes, {});
 
   queries.emplace(context, kSlotCount);
   commandPool = vk::raii::CommandPool(device, vk::CommandPoolCreateInfo({}, context.queueFamily()));
   commands = vk::raii::CommandBuffers(
-      device, vk::CommandBufferAllocateInfo(*commandPool, vk::CommandBufferLevel::ePrimary, 3));
-  recordFit(commands[0], false);
-  recordFit(commands[1], true);
-  recordPublish(commands[2]);
+      device, vk::CommandBufferAllocateInfo(*commandPool, vk::CommandBufferLevel::ePrimary, 5));
+  for (std::uint32_t parityOf = 0; parityOf < 2; ++parityOf)
+    for (std::uint32_t energy = 0; energy < 2; ++energy)
+      recordFit(commands[2 * parityOf + energy], energy == 1, parityOf);
+  recordPublish(commands[4]);
   fence = vk::raii::Fence(device, vk::FenceCreateInfo());
 }
 
@@ -212,16 +380,26 @@ void GpuLocalStep::Impl::recordPositionsUpload(const vk::raii::CommandBuffer& cm
                 Access::eMemoryRead | Access::eMemoryWrite);
   if (staged()) {
     cmd.copyBuffer(positionsStaging->handle(), buffer(sh::kBindPositions).handle(),
-                   vk::BufferCopy(0, 0, vertexCount * 12));
+                   vk::BufferCopy(0, 0, vertexCount * 16));
     memoryBarrier(cmd, Stage::eTransfer, Access::eTransferWrite, Stage::eComputeShader,
                   Access::eShaderRead);
   }
 }
 
-void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool energy) const {
+// `writes`: the quaternion half this fit writes (it reads the other).
+void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool energy,
+                                   std::uint32_t writes) const {
   using Stage = vk::PipelineStageFlagBits;
   using Access = vk::AccessFlagBits;
-  const sh::LocalStepPush push{static_cast<std::uint32_t>(vertexCount), energy ? 1u : 0u, 0, 0};
+  const auto n = static_cast<std::uint32_t>(vertexCount);
+  const sh::LocalStepPush push{.vertexCount = n,
+                               .computeEnergy = energy ? 1u : 0u,
+                               .smoothing = smoothing() ? 1u : 0u,
+                               .readBase = writes == 1 ? 0 : n,
+                               .writeBase = writes == 1 ? n : 0,
+                               .pad0 = 0,
+                               .pad1 = 0,
+                               .pad2 = 0};
   const std::uint32_t groups = gpu::groupCount(vertexCount, sh::kLocalGroupSize);
   cmd.begin(vk::CommandBufferBeginInfo());
   queries->reset(cmd);
@@ -230,25 +408,39 @@ void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool ener
   // is finished and visible before this one touches them.
   recordPositionsUpload(cmd);
   queries->write(cmd, kUploaded);
+  // An empty fallback list: no groups yet, then 1, 1, and a count of 0.
+  const std::uint32_t empty[] = {0, 1, 1, 0};
+  cmd.updateBuffer<std::uint32_t>(buffer(sh::kBindFallbacks).handle(), 0, empty);
+  memoryBarrier(cmd, Stage::eTransfer, Access::eTransferWrite, Stage::eComputeShader,
+                Access::eShaderRead | Access::eShaderWrite);
   cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout, 0, *descriptorSet, {});
   cmd.pushConstants<sh::LocalStepPush>(*pipelineLayout, vk::ShaderStageFlagBits::eCompute, 0, push);
-  cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *rotationsPipeline);
+  cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *rotationsPipelines[0][energy ? 1 : 0]);
   cmd.dispatch(groups, 1, 1);
+  memoryBarrier(cmd, Stage::eComputeShader, Access::eShaderWrite,
+                Stage::eComputeShader | Stage::eDrawIndirect,
+                Access::eShaderRead | Access::eShaderWrite | Access::eIndirectCommandRead);
+  // The robust fit over the vertices the Newton steps left, as many groups as they fill.
+  cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *rotationsPipelines[1][energy ? 1 : 0]);
+  cmd.dispatchIndirect(buffer(sh::kBindFallbacks).handle(), 0);
   memoryBarrier(cmd, Stage::eComputeShader, Access::eShaderWrite, Stage::eComputeShader,
-                Access::eShaderRead);
+                Access::eShaderRead | Access::eShaderWrite);
   queries->write(cmd, kRotated);
-  cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *rhsPipeline);
+  cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *rhsPipelines[energy ? 1 : 0]);
   cmd.dispatch(groups, 1, 1);
   queries->write(cmd, kRhsDone);
   if (readRhs) {
     memoryBarrier(cmd, Stage::eComputeShader, Access::eShaderWrite, Stage::eTransfer,
                   Access::eTransferRead);
-    auto copy = [&](std::uint32_t binding, const Buffer& to) {
-      cmd.copyBuffer(buffer(binding).handle(), to.handle(), vk::BufferCopy(0, 0, to.size()));
-    };
-    copy(sh::kBindRhs, *readRhs);
-    copy(sh::kBindRotations, *readRotations);
-    if (energy) copy(sh::kBindEnergy, *readEnergy);
+    cmd.copyBuffer(buffer(sh::kBindRhs).handle(), readRhs->handle(),
+                   vk::BufferCopy(0, 0, readRhs->size()));
+    cmd.copyBuffer(buffer(sh::kBindLastQuaternions).handle(), readQuaternions->handle(),
+                   vk::BufferCopy(push.writeBase * 16, 0, readQuaternions->size()));
+    if (energy)
+      cmd.copyBuffer(buffer(sh::kBindEnergy).handle(), readEnergy->handle(),
+                     vk::BufferCopy(0, 0, readEnergy->size()));
+    cmd.copyBuffer(buffer(sh::kBindFallbacks).handle(), readFallbacks->handle(),
+                   vk::BufferCopy(0, 0, 16));
     memoryBarrier(cmd, Stage::eTransfer, Access::eTransferWrite, Stage::eHost, Access::eHostRead);
   } else {
     memoryBarrier(cmd, Stage::eComputeShader, Access::eShaderWrite, Stage::eHost,
@@ -261,9 +453,17 @@ void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool ener
 void GpuLocalStep::Impl::recordPublish(const vk::raii::CommandBuffer& cmd) const {
   using Stage = vk::PipelineStageFlagBits;
   using Access = vk::AccessFlagBits;
-  const sh::LocalStepPush push{static_cast<std::uint32_t>(vertexCount), 0, 0, 0};
+  sh::LocalStepPush push{};
+  push.vertexCount = static_cast<std::uint32_t>(vertexCount);
   cmd.begin(vk::CommandBufferBeginInfo());
-  recordPositionsUpload(cmd);
+  memoryBarrier(cmd, Stage::eAllCommands, Access::eMemoryWrite, Stage::eAllCommands,
+                Access::eMemoryRead | Access::eMemoryWrite);
+  if (drawStaging) {
+    cmd.copyBuffer(drawStaging->handle(), buffer(sh::kBindDrawPositions).handle(),
+                   vk::BufferCopy(0, 0, vertexCount * 12));
+    memoryBarrier(cmd, Stage::eTransfer, Access::eTransferWrite, Stage::eComputeShader,
+                  Access::eShaderRead);
+  }
   cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout, 0, *descriptorSet, {});
   cmd.pushConstants<sh::LocalStepPush>(*pipelineLayout, vk::ShaderStageFlagBits::eCompute, 0, push);
   cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *normalsPipeline);
@@ -287,11 +487,18 @@ float* GpuLocalStep::Impl::positionsTarget() const {
   return static_cast<float*>(p);
 }
 
+// The results of the last fit: rhs, energy, or its quaternion half.
 const float* GpuLocalStep::Impl::result(std::uint32_t binding) const {
-  const std::optional<Buffer>* copy = binding == sh::kBindRhs         ? &readRhs
-                                      : binding == sh::kBindRotations ? &readRotations
-                                                                      : &readEnergy;
-  return static_cast<const float*>(*copy ? (*copy)->mapped() : buffer(binding).mapped());
+  const bool quaternions = binding == sh::kBindQuaternions;
+  const std::optional<Buffer>& copy = binding == sh::kBindRhs         ? readRhs
+                                      : quaternions                   ? readQuaternions
+                                      : binding == sh::kBindFallbacks ? readFallbacks
+                                                                      : readEnergy;
+  if (copy) return static_cast<const float*>(copy->mapped());
+  if (!quaternions) return static_cast<const float*>(buffer(binding).mapped());
+  // parity has flipped since: the last fit wrote the half it no longer names.
+  const auto* base = static_cast<const float*>(buffer(sh::kBindLastQuaternions).mapped());
+  return base + (parity == 0 ? 4 * vertexCount : 0);
 }
 
 GpuLocalStep::GpuLocalStep(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -305,16 +512,23 @@ arap::Result<std::unique_ptr<GpuLocalStep::Impl>> makeImpl(std::unique_ptr<gpu::
   const std::size_t n = model.rest.vertexCount();
   if (n == 0) return arap::makeError("GPU local step: the mesh has no vertices");
   const auto& limits = context.properties().limits;
-  const std::size_t largest =
-      std::max({n * 36, model.topology.neighbors.size() * 4, model.topology.faceIds.size() * 4});
+  const std::size_t largest = n * 12;
   if (largest > limits.maxStorageBufferRange)
     return arap::makeError("GPU local step: the mesh needs a " + std::to_string(largest) +
                            "-byte storage buffer, over the device's limit of " +
                            std::to_string(limits.maxStorageBufferRange));
+  const std::size_t texels = std::max({2 * n, model.topology.neighbors.size(),
+                                       model.topology.faceIds.size(), 3 * model.rest.faceCount()});
+  if (texels > limits.maxTexelBufferElements)
+    return arap::makeError("GPU local step: the mesh needs a texel buffer of " +
+                           std::to_string(texels) + " elements, over the device's limit of " +
+                           std::to_string(limits.maxTexelBufferElements));
   if (gpu::groupCount(n, sh::kLocalGroupSize) > limits.maxComputeWorkGroupCount[0])
     return arap::makeError("GPU local step: too many vertices for one dispatch");
   auto impl = std::make_unique<GpuLocalStep::Impl>(std::move(owned), context, model);
   impl->vertexCount = n;
+  const arap::Positions& rest = model.rest.positions;
+  impl->origin = 0.5 * (rest.colwise().minCoeff() + rest.colwise().maxCoeff()).transpose();
   try {
     impl->createBuffers();
     impl->createPipelines();
@@ -353,15 +567,18 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
   const auto start = std::chrono::steady_clock::now();
   GpuLocalStepTimings t;
 
-  toFloat({current.data(), n * 3}, m.positionsTarget());
+  toDevice(current, m.origin, m.positionsTarget());
   t.convertInMs = msSince(start);
 
-  m.submitAndWait(m.commands[out.energy ? 1 : 0]);
+  m.submitAndWait(m.commands[2 * m.parity + (out.energy ? 1 : 0)]);
+  m.parity ^= 1u;  // this fit's rotations are the next one's warm start and sr_arap's R_j
   const auto ms = m.queries->readMilliseconds();
   t.uploadMs = ms[kUploaded] - ms[kStart];
   t.rotationsMs = ms[kRotated] - ms[kUploaded];
   t.rhsMs = ms[kRhsDone] - ms[kRotated];
   t.downloadMs = ms[kDownloaded] - ms[kRhsDone];
+
+  t.fallbackVertices = reinterpret_cast<const std::uint32_t*>(m.result(sh::kBindFallbacks))[3];
 
   const auto convertStart = std::chrono::steady_clock::now();
   if (out.rhs) {
@@ -370,7 +587,14 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
   }
   if (out.rotations) {
     out.rotations->resize(static_cast<Eigen::Index>(n), 9);
-    toDouble(m.result(sh::kBindRotations), {out.rotations->data(), n * 9});
+    const float* q = m.result(sh::kBindQuaternions);
+    for (std::size_t i = 0; i < n; ++i) {
+      // (x, y, z, w) as stored; normalised again in double.
+      const Eigen::Quaterniond r =
+          Eigen::Quaterniond(q[4 * i + 3], q[4 * i], q[4 * i + 1], q[4 * i + 2]).normalized();
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(out.rotations->row(i).data()) =
+          r.toRotationMatrix();
+    }
   }
   if (out.energy) {
     // Summed in double: the per-vertex terms are float, their total should not lose more.
@@ -387,12 +611,14 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
 void GpuLocalStep::setPositions(const arap::Positions& positions) {
   Impl& m = *impl_;
   assert(static_cast<std::size_t>(positions.rows()) == m.vertexCount);
-  toFloat({positions.data(), m.vertexCount * 3}, m.positionsTarget());
-  m.submitAndWait(m.commands[2]);
+  void* target =
+      m.drawStaging ? m.drawStaging->mapped() : m.buffer(sh::kBindDrawPositions).mapped();
+  toFloat({positions.data(), m.vertexCount * 3}, static_cast<float*>(target));
+  m.submitAndWait(m.commands[4]);
 }
 
 const gpu::Buffer& GpuLocalStep::positionsBuffer() const {
-  return impl_->buffer(sh::kBindPositions);
+  return impl_->buffer(sh::kBindDrawPositions);
 }
 const gpu::Buffer& GpuLocalStep::normalsBuffer() const {
   return impl_->buffer(sh::kBindNormals);

@@ -7,6 +7,7 @@
 // The positions buffer is the one the editor draws: after fit() it holds the positions that
 // were fitted; setPositions() replaces them (e.g. with the solver's result) and recomputes the
 // normals. Neither may run while a frame that reads these buffers is still in flight.
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -31,11 +32,13 @@ struct GpuLocalStepOptions {
 struct GpuLocalStepTimings {
   double convertInMs = 0;   // host: double → float of the current positions
   double uploadMs = 0;      // GPU: staging copy of the positions (0 where memory is shared)
-  double rotationsMs = 0;   // GPU: covariance, closest rotation and energy
+  double rotationsMs = 0;   // GPU: covariance, closest rotation (both passes) and energy
   double rhsMs = 0;         // GPU: right-hand side
   double downloadMs = 0;    // GPU: copies into readback memory (0 where memory is shared)
   double convertOutMs = 0;  // host: float → double of what was asked for
   double totalMs = 0;       // host: the whole fit(), submission and waiting included
+  /// Vertices whose warm-started Newton steps did not settle and took the robust fit.
+  std::uint32_t fallbackVertices = 0;
 };
 
 class GpuLocalStep final : public arap::LocalStep {

@@ -16,10 +16,16 @@ vk::raii::DescriptorSetLayout makeStorageBufferSetLayout(const Context& context,
 
 vk::raii::Pipeline makeComputePipeline(const Context& context,
                                        const vk::raii::PipelineLayout& layout,
-                                       std::span<const std::uint32_t> spirv) {
+                                       std::span<const std::uint32_t> spirv,
+                                       std::span<const std::uint32_t> specialization) {
   vk::raii::ShaderModule module(context.device(),
                                 vk::ShaderModuleCreateInfo({}, spirv.size_bytes(), spirv.data()));
-  vk::PipelineShaderStageCreateInfo stage({}, vk::ShaderStageFlagBits::eCompute, *module, "main");
+  std::vector<vk::SpecializationMapEntry> entries;
+  for (std::uint32_t k = 0; k < specialization.size(); ++k) entries.emplace_back(k, 4 * k, 4);
+  const vk::SpecializationInfo info(static_cast<std::uint32_t>(entries.size()), entries.data(),
+                                    specialization.size_bytes(), specialization.data());
+  vk::PipelineShaderStageCreateInfo stage({}, vk::ShaderStageFlagBits::eCompute, *module, "main",
+                                          specialization.empty() ? nullptr : &info);
   // The module may go once the pipeline exists.
   return vk::raii::Pipeline(context.device(), nullptr,
                             vk::ComputePipelineCreateInfo({}, stage, *layout));

@@ -48,10 +48,13 @@ struct Comparison {
 double energyScale(const ArapModel& model, const Positions& p) {
   double s = 0;
   const auto& t = model.topology;
-  if (model.energyType == EnergyType::Spokes) {
+  if (model.energyType != EnergyType::SpokesAndRims) {
     for (std::uint32_t i = 0; i < t.vertexCount(); ++i)
-      for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k)
+      for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
         s += std::abs(model.edgeWeights[k]) * (p.row(i) - p.row(t.neighbors[k])).squaredNorm();
+        // sr_arap: c_i ‖R_i − R_j‖²_F is at most 8 c_i.
+        if (model.energyType == EnergyType::SrArap) s += 8 * model.rotationSmoothing[i];
+      }
     return s;
   }
   for (std::size_t f = 0; f < model.rest.faceCount(); ++f)
@@ -70,7 +73,7 @@ Eigen::Matrix3d covariance(const ArapModel& model, const Positions& q, std::uint
   auto add = [&](std::uint32_t a, std::uint32_t b, double w) {
     s += w * (p.row(a) - p.row(b)).transpose() * (q.row(a) - q.row(b));
   };
-  if (model.energyType == EnergyType::Spokes) {
+  if (model.energyType != EnergyType::SpokesAndRims) {
     for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k)
       add(i, t.neighbors[k], model.edgeWeights[k]);
     return s;
@@ -92,11 +95,14 @@ double conditioning(const Eigen::Matrix3d& s) {
   return gap > 0 ? sv[0] / gap : std::numeric_limits<double>::infinity();
 }
 
-Comparison compare(const ArapModel& model, arap::LocalStep& gpu, const Positions& current) {
+// One fit of each step on `current`, compared. `cpu` null: a fresh CPU step (for energies whose
+// result does not depend on earlier fits).
+Comparison compare(const ArapModel& model, arap::LocalStep& gpu, const Positions& current,
+                   arap::LocalStep* cpu = nullptr) {
   Positions rhsCpu, rhsGpu;
   Rotations rotCpu, rotGpu;
   Comparison c;
-  arap::makeCpuLocalStep(model)->fit(current, {&rhsCpu, &rotCpu, &c.energyCpu});
+  (cpu ? *cpu : *arap::makeCpuLocalStep(model)).fit(current, {&rhsCpu, &rotCpu, &c.energyCpu});
   gpu.fit(current, {&rhsGpu, &rotGpu, &c.energyGpu});
   double bMax = 0;
   for (Eigen::Index i = 0; i < rotCpu.rows(); ++i) {
@@ -199,7 +205,7 @@ Positions mirrored(const Positions& rest) {
 }
 
 std::string energyName(const ::testing::TestParamInfo<EnergyType>& param) {
-  return param.param == EnergyType::Spokes ? "spokes" : "spokes_and_rims";
+  return std::string(arap::toString(param.param));
 }
 
 class ScenarioMeshes : public GpuLocalStepTest, public ::testing::WithParamInterface<EnergyType> {};
@@ -363,6 +369,143 @@ TEST_F(GpuLocalStepTest, ScenarioDeformationsMatchTheCpu) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// sr_arap: each fit depends on the rotations of the one before, so the steps are compared over a
+// sequence of fits, each side keeping its own history.
+
+// sr_arap's fit in double, straight from the definition (shared scenarios README): the
+// expected result, independent of either step's code.
+class SrArapReference final : public arap::LocalStep {
+ public:
+  explicit SrArapReference(const ArapModel& model) : model_(model) {
+    previous_.resize(static_cast<Eigen::Index>(model.rest.vertexCount()), 9);
+    for (Eigen::Index i = 0; i < previous_.rows(); ++i)
+      previous_.row(i) << 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  }
+  std::string name() const override { return "sr_arap reference"; }
+  void fit(const Positions& q, const arap::FitRequest& out) override {
+    using RowMat = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+    const auto& t = model_.topology;
+    const Positions& p = model_.rest.positions;
+    const auto n = static_cast<Eigen::Index>(t.vertexCount());
+    Rotations rot(n, 9);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+      for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
+        const std::uint32_t j = t.neighbors[k];
+        s += model_.edgeWeights[k] * (p.row(i) - p.row(j)).transpose() * (q.row(i) - q.row(j));
+        s += model_.rotationSmoothing[i] * RowMat(previous_.row(j).data()).transpose();
+      }
+      RowMat r = arap::closestRotation(s);
+      rot.row(i) = Eigen::Map<const Eigen::Matrix<double, 1, 9>>(r.data());
+    }
+    double energy = 0;
+    if (out.rhs) out.rhs->resize(n, 3);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const RowMat ri(rot.row(i).data());
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
+        const std::uint32_t j = t.neighbors[k];
+        const double w = model_.edgeWeights[k];
+        const RowMat rj(rot.row(j).data());
+        const Eigen::Vector3d e = (p.row(i) - p.row(j)).transpose();
+        b += 0.5 * w * (ri + rj) * e;
+        energy += w * ((q.row(i) - q.row(j)).transpose() - ri * e).squaredNorm() +
+                  model_.rotationSmoothing[i] * (ri - rj).squaredNorm();
+      }
+      if (out.rhs) out.rhs->row(i) = b.transpose();
+    }
+    if (out.rotations) *out.rotations = rot;
+    if (out.energy) *out.energy = energy;
+    previous_ = rot;
+  }
+
+ private:
+  const ArapModel& model_;
+  Rotations previous_;
+};
+
+TEST_F(GpuLocalStepTest, SrArapFitsFollowTheRotationHistory) {
+  ARAP_REQUIRE_SHARED();
+  for (const auto& file : scenarioFiles()) {
+    const auto spokes = load(file, EnergyType::Spokes);
+    // CGAL's α and a large one, where the smoothing term dominates the covariance.
+    for (double alpha : {arap::kDefaultSrAlpha, 1.0}) {
+      const ArapModel model =
+          arap::buildModel(spokes.model.rest, spokes.scenario.weights, EnergyType::SrArap, alpha);
+      auto gpu = makeStep(model);
+      ASSERT_TRUE(gpu);
+      auto onGpu = makeStep(model);
+      ASSERT_TRUE(onGpu);
+      // Each step beside its own reference, so that every history starts at the identity.
+      SrArapReference reference(model), referenceOfCpu(model);
+      auto cpu = arap::makeCpuLocalStep(model);
+      // The poses a deformation goes through: sr_arap iterations of the scenario.
+      arap::Deformer deformer(model, *onGpu);
+      ASSERT_TRUE(deformer.setConstraints(spokes.scenario.constraints).ok());
+      for (int fit = 0; fit < 4; ++fit) {
+        const Positions pose = deformer.positions();
+        const std::string what =
+            spokes.name + " alpha " + std::to_string(alpha) + " fit " + std::to_string(fit);
+        const auto c = compare(model, *gpu, pose, &reference);
+        expectAgreement(c, what + " gpu");
+        std::printf("%-20s alpha %.2f fit %d: |R_gpu - R_ref|_F %.2e rhs %.2e energy %.3e\n",
+                    spokes.name.c_str(), alpha, fit, c.rotation, c.rhs,
+                    std::abs(c.energyGpu - c.energyCpu) / std::max(c.energyCpu, 1e-300));
+        // The CPU step implements the same definition, in double.
+        const auto d = compare(model, *cpu, pose, &referenceOfCpu);
+        EXPECT_LT(d.rotation, 1e-7) << what << " cpu";
+        EXPECT_NEAR(d.energyGpu, d.energyCpu, 1e-9 * d.energyCpu + 1e-12) << what << " cpu";
+        deformer.iterate();
+      }
+    }
+  }
+}
+
+TEST_F(GpuLocalStepTest, SrArapWithoutSmoothingIsSpokes) {
+  ARAP_REQUIRE_SHARED();
+  const auto s = load(scenarioFiles().front(), EnergyType::Spokes);
+  const ArapModel sr = arap::buildModel(s.model.rest, s.scenario.weights, EnergyType::SrArap, 0.0);
+  auto spokes = makeStep(s.model), smooth = makeStep(sr);
+  ASSERT_TRUE(spokes && smooth);
+  const Positions pose = twisted(s.model.rest.positions);
+  Positions rhsA, rhsB;
+  Rotations rotA, rotB;
+  double energyA = 0, energyB = 0;
+  for (int fit = 0; fit < 2; ++fit) {
+    spokes->fit(pose, {&rhsA, &rotA, &energyA});
+    smooth->fit(pose, {&rhsB, &rotB, &energyB});
+    EXPECT_EQ(rhsA, rhsB);
+    EXPECT_EQ(rotA, rotB);
+    EXPECT_EQ(energyA, energyB);
+  }
+}
+
+TEST_F(GpuLocalStepTest, SrArapDeformationsMatchTheCpu) {
+  ARAP_REQUIRE_SHARED();
+  for (const auto& file : scenarioFiles()) {
+    const auto spokes = load(file, EnergyType::Spokes);
+    const ArapModel model =
+        arap::buildModel(spokes.model.rest, spokes.scenario.weights, EnergyType::SrArap);
+    auto cpu = arap::makeCpuLocalStep(model);
+    auto gpu = makeStep(model);
+    ASSERT_TRUE(gpu);
+    arap::Deformer onCpu(model, *cpu), onGpu(model, *gpu);
+    ASSERT_TRUE(onCpu.setConstraints(spokes.scenario.constraints).ok());
+    onGpu.setSystem(onCpu.system(), spokes.scenario.constraints);
+    const int iterations = std::min(spokes.scenario.iterations, 50);
+    auto statsCpu = onCpu.run(iterations, 0);
+    auto statsGpu = onGpu.run(iterations, 0);
+    const double rms = relativeRms(onGpu.positions(), onCpu.positions());
+    EXPECT_LT(rms, 1e-4) << spokes.name;
+    EXPECT_NEAR(statsGpu.back().energy, statsCpu.back().energy, 1e-4 * statsCpu.back().energy)
+        << spokes.name;
+    std::printf("%s sr_arap: %d iterations, RMS/diagonal %.2e, energy cpu %.10g gpu %.10g\n",
+                spokes.name.c_str(), iterations, rms, statsCpu.back().energy,
+                statsGpu.back().energy);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // The buffers the renderer draws, and the rest of the interface.
 
 TEST_F(GpuLocalStepTest, PositionsNormalsAndTrianglesBuffers) {
@@ -387,11 +530,11 @@ TEST_F(GpuLocalStepTest, PositionsNormalsAndTrianglesBuffers) {
   std::vector<std::uint32_t> triangles(model.rest.faceCount() * 3);
   step->trianglesBuffer().download(context(), triangles.data(), triangles.size() * 4);
   EXPECT_TRUE(std::equal(triangles.begin(), triangles.end(), model.rest.triangles.data()));
-  // fit() leaves the fitted positions in the buffer.
+  // fit() works on its own copy: the drawn positions stay what was published.
   Positions rhs;
   step->fit(model.rest.positions, {&rhs});
   step->positionsBuffer().download(context(), positions.data(), positions.size() * 4);
-  EXPECT_NEAR(positions[3], model.rest.positions(1, 0), 1e-6);
+  EXPECT_NEAR(positions[3], moved(1, 0), 1e-6);
 }
 
 TEST_F(GpuLocalStepTest, ReportsTimingsAndOnlyWhatIsAsked) {
