@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "anderson.hpp"
+#include "arap/trace.hpp"
 
 namespace arap {
 
@@ -72,12 +73,14 @@ void Deformer::setTargets(const Constraints& constraints) {
 
 void Deformer::changed() {
   fitValid_ = false;
+  checkPending_ = false;
   anderson_->reset();
   monitor_.reset();
 }
 
 void Deformer::ensureFit(double& ms) {
   if (fitValid_) return;
+  trace::Scope span("local step", "solve");
   const auto start = Clock::now();
   local_.fit(positions_, FitRequest{.rhs = &rhs_, .energy = &energy_});
   ms += msSince(start);
@@ -101,15 +104,9 @@ void Deformer::gatherFree() {
     for (int c = 0; c < 3; ++c) free_(k, c) = positions_(vertices[k], c);
 }
 
-IterationStats Deformer::iterate() {
-  assert(system_ && "setConstraints or setSystem first");
-  const auto start = Clock::now();
-  IterationStats stats;
-  ensureFit(stats.localMs);  // R(x_k) and b, unless the last iteration already fitted them
-  const double energyBefore = energy_;
-
-  // The plain step: G(x_k) = L_ff⁻¹ (b_f − L_fc x_c).
-  auto phase = Clock::now();
+void Deformer::solvePlain(IterationStats& stats) {
+  // G(x_k) = L_ff⁻¹ (b_f − L_fc x_c), from the fit of x_k.
+  const auto phase = Clock::now();
   const auto& vertices = system_->freeVertices();
   b_.resize(static_cast<Eigen::Index>(vertices.size()), 3);
   for (std::size_t k = 0; k < vertices.size(); ++k) {
@@ -119,31 +116,65 @@ IterationStats Deformer::iterate() {
     b_(k, 2) = r[2] - constrained_(k, 2);
   }
   system_->solve(b_, image_);
-  stats.globalMs = msSince(phase);
+  stats.globalMs += msSince(phase);
   stats.residual =
       std::sqrt((image_ - free_).squaredNorm() / static_cast<double>(vertices.size())) / diagonal_;
+}
+
+void Deformer::moveTo(FreeVectors& free, IterationStats& stats) {
+  free_.swap(free);
+  scatter(free_);
+  fitValid_ = false;
+  ensureFit(stats.localMs);
+}
+
+IterationStats Deformer::iterate() {
+  assert(system_ && "setConstraints or setSystem first");
+  trace::Scope span("iteration", "solve");
+  const auto start = Clock::now();
+  IterationStats stats;
+  ensureFit(stats.localMs);  // R(x_k) and b, unless the last iteration already fitted them
+  const double energyBefore = energy_;
+  solvePlain(stats);
+
+  // sr_arap's local step reads the neighbours' previous rotations, so it minimises no single
+  // energy and the energy test below would not be a fair judge: there an accelerated iterate is
+  // kept when its residual ‖G(x) − x‖ is no larger than that of the iterate before it, and
+  // otherwise replaced by that iterate's plain image.
+  const bool guardByResidual = model_.energyType == EnergyType::SrArap;
+  if (guardByResidual && checkPending_) {
+    checkPending_ = false;
+    if (stats.residual > pendingResidual_) {
+      moveTo(pendingImage_, stats);
+      solvePlain(stats);
+      anderson_->reset();
+    }
+  }
 
   bool accepted = false;
   if (options_.acceleration == Acceleration::Anderson) {
-    phase = Clock::now();
+    auto phase = Clock::now();
     const bool have = anderson_->extrapolate(free_, image_, extrapolated_);
     stats.accelMs = msSince(phase);
     if (have && extrapolated_.allFinite()) {
-      // Keep the accelerated iterate only if it does not raise the energy; the plain step never
-      // does, so the energy never rises either way.
-      scatter(extrapolated_);
-      fitValid_ = false;
-      ensureFit(stats.localMs);
-      accepted = energy_ <= energyBefore;
-      if (accepted) free_.swap(extrapolated_);
+      if (guardByResidual) {
+        pendingImage_ = image_;
+        pendingResidual_ = stats.residual;
+        checkPending_ = true;
+        moveTo(extrapolated_, stats);
+        accepted = true;
+      } else {
+        // Keep the accelerated iterate only if it does not raise the energy; the plain step
+        // never does, so the energy never rises either way.
+        scatter(extrapolated_);
+        fitValid_ = false;
+        ensureFit(stats.localMs);
+        accepted = energy_ <= energyBefore;
+        if (accepted) free_.swap(extrapolated_);
+      }
     }
   }
-  if (!accepted) {
-    scatter(image_);
-    free_.swap(image_);
-    fitValid_ = false;
-    ensureFit(stats.localMs);  // this iteration's energy and the next right-hand side
-  }
+  if (!accepted) moveTo(image_, stats);  // this iteration's energy and the next right-hand side
   stats.accelerated = accepted;
   stats.energy = energy_;
   monitor_.add(stats.residual);

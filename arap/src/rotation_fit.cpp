@@ -100,47 +100,59 @@ Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& s, Eigen::Quaterniond
   // f(R) = tr(R S). With R = R₀ exp([ω]×) and N = S R₀:
   //   f ≈ tr N + h·ω − ½ ωᵀ H ω,  h = (N₂₃ − N₃₂, N₃₁ − N₁₃, N₁₂ − N₂₁),  H = tr(N) I − sym(N),
   // so the Newton step is ω = H⁻¹ h. H is positive definite near the maximum whenever the two
-  // largest singular values of S are not both zero, which covers flat one-rings (rank 2).
-  Eigen::Quaterniond q = guess;
-  for (int step = 0; step < 6; ++step) {
-    const Eigen::Matrix3d r = q.toRotationMatrix();
+  // largest singular values of S are not both zero, which covers flat one-rings (rank 2). The
+  // step is applied as q ← normalize(q (1, ω/2)), a retraction that agrees with exp to first
+  // order, which keeps Newton's quadratic convergence without trigonometric functions. Written
+  // on scalars: this runs once per vertex per iteration.
+  double w = guess.w(), x = guess.x(), y = guess.y(), z = guess.z();
+  Eigen::Matrix3d r;
+  for (int step = 0; step < 8; ++step) {
+    // R from the unit quaternion.
+    const double xx = x * x, yy = y * y, zz = z * z, xy = x * y, xz = x * z, yz = y * z;
+    const double wx = w * x, wy = w * y, wz = w * z;
+    r << 1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy),  //
+        2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),   //
+        2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy);
     const Eigen::Matrix3d n = s * r;
     const double trace = n.trace();
-    const Eigen::Vector3d h(n(1, 2) - n(2, 1), n(2, 0) - n(0, 2), n(0, 1) - n(1, 0));
-    Eigen::Matrix3d hess = -0.5 * (n + n.transpose());
-    hess.diagonal().array() += trace;
-    // 3×3 Cholesky by hand: a non-positive pivot means the guess is not in the basin of the
-    // maximum (or S is degenerate), so take the robust path.
-    const double tol = 1e-9 * std::abs(trace);
-    const double l00 = hess(0, 0);
-    if (!(l00 > tol)) break;
-    const double a = std::sqrt(l00);
-    const double l10 = hess(1, 0) / a, l20 = hess(2, 0) / a;
-    const double p11 = hess(1, 1) - l10 * l10;
-    if (!(p11 > tol)) break;
-    const double b = std::sqrt(p11);
-    const double l21 = (hess(2, 1) - l20 * l10) / b;
-    const double p22 = hess(2, 2) - l20 * l20 - l21 * l21;
-    if (!(p22 > tol)) break;
-    const double c = std::sqrt(p22);
-    // Forward and back substitution for ω.
-    const double y0 = h[0] / a, y1 = (h[1] - l10 * y0) / b, y2 = (h[2] - l20 * y0 - l21 * y1) / c;
-    const double w2 = y2 / c, w1 = (y1 - l21 * w2) / b, w0 = (y0 - l10 * w1 - l20 * w2) / a;
-    const Eigen::Vector3d omega(w0, w1, w2);
-    const double angle = omega.norm();
-    if (angle > 1.0) break;  // a step this long leaves the region where the model holds
-    if (angle > 0) {
-      const Eigen::Quaterniond dq(Eigen::AngleAxisd(angle, omega / angle));
-      q = (q * dq).normalized();
+    const double h0 = n(1, 2) - n(2, 1), h1 = n(2, 0) - n(0, 2), h2 = n(0, 1) - n(1, 0);
+    // The gradient is the skew part of N: at the maximum N is symmetric. 1e-8 of tr N leaves
+    // the rotation accurate to about that while the pose still moves; warm-started from it,
+    // the next iteration's first step squares the error, so at convergence it is exact.
+    if (h0 * h0 + h1 * h1 + h2 * h2 <= 1e-16 * trace * trace && trace > 0) {
+      guess = Eigen::Quaterniond(w, x, y, z);
+      return r;
     }
-    // Newton's error after a step is about the square of the step: 1e-9 leaves ~1e-18.
-    if (angle < 1e-9) {
-      guess = q;
-      return q.toRotationMatrix();
-    }
+    const double a00 = trace - n(0, 0), a11 = trace - n(1, 1), a22 = trace - n(2, 2);
+    const double a01 = -0.5 * (n(0, 1) + n(1, 0)), a02 = -0.5 * (n(0, 2) + n(2, 0)),
+                 a12 = -0.5 * (n(1, 2) + n(2, 1));
+    // Positive definite by Sylvester's criterion, with a margin for round-off; otherwise the
+    // guess is outside the basin of the maximum (or S is degenerate): take the robust path.
+    const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22,
+                 c02 = a01 * a12 - a02 * a11;
+    const double det = a00 * c00 + a01 * c01 + a02 * c02;
+    const double tol = 1e-9 * trace;
+    if (!(trace > 0) || !(a00 > tol) || !(a00 * a11 - a01 * a01 > tol * tol) ||
+        !(det > tol * tol * tol))
+      break;
+    const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12,
+                 c22 = a00 * a11 - a01 * a01;
+    const double inv = 1.0 / det;
+    const double o0 = inv * (c00 * h0 + c01 * h1 + c02 * h2);
+    const double o1 = inv * (c01 * h0 + c11 * h1 + c12 * h2);
+    const double o2 = inv * (c02 * h0 + c12 * h1 + c22 * h2);
+    if (o0 * o0 + o1 * o1 + o2 * o2 > 1.0) break;  // too long a step for the model to hold
+    // q ← q ⊗ (1, ω/2), then normalised.
+    const double hx = 0.5 * o0, hy = 0.5 * o1, hz = 0.5 * o2;
+    const double nw = w - x * hx - y * hy - z * hz;
+    const double nx = x + w * hx + y * hz - z * hy;
+    const double ny = y + w * hy + z * hx - x * hz;
+    const double nz = z + w * hz + x * hy - y * hx;
+    const double scale = 1.0 / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
+    w = nw * scale, x = nx * scale, y = ny * scale, z = nz * scale;
   }
   Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
-  const Eigen::Matrix3d r = closestRotation(s, basis);
+  r = closestRotation(s, basis);
   guess = Eigen::Quaterniond(r);
   return r;
 }

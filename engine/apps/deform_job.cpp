@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "arap/mesh_io.hpp"
+#include "arap/session.hpp"
 
 namespace app {
 
@@ -48,36 +49,45 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   result.acceleration = options.acceleration;
   result.accelWindow = options.accelWindow;
   result.tolerance = options.tolerance;
-  arap::Deformer deformer(model, *choice->step,
-                          {.acceleration = options.acceleration,
-                           .window = options.accelWindow,
-                           .tolerance = options.tolerance});
-  deformer.setSystem(std::move(system.value()), result.scenario.constraints);
-  result.solver = deformer.system()->solverName();
-  result.factorizeMs = deformer.system()->factorizeMs();
+  result.solver = system.value()->solverName();
+  result.factorizeMs = system.value()->factorizeMs();
   result.ordering = orderingName;
-  result.freeVertices = deformer.system()->freeCount();
+  result.freeVertices = system.value()->freeCount();
 
+  // The same solving session as the editor's, so that both stop by the same rule.
   const int iterations = options.iterations >= 0 ? options.iterations : kMaxIterations;
-  const auto start = std::chrono::steady_clock::now();
-  auto lastLine = start;
-  auto progress = [&](int k, const arap::IterationStats& s) {
-    if (!options.progress) return;
-    const auto now = std::chrono::steady_clock::now();
-    const double elapsed = std::chrono::duration<double>(now - start).count();
-    if (elapsed < 1.0 ||
-        (std::chrono::duration<double>(now - lastLine).count() < 1.0 && k != iterations))
-      return;
-    lastLine = now;
-    std::fprintf(stderr, "iteration %d/%d  energy %.9g  %.1f s\n", k, iterations, s.energy,
-                 elapsed);
-  };
-  result.iterations = deformer.run(iterations, std::nullopt, progress);
-  result.converged = deformer.converged();
-  result.deformed = deformer.positions();
-  // The reported energy is always refit in double on the CPU, whatever the backend.
-  result.energy =
-      result.backend == "cpu" ? deformer.energy() : arap::arapEnergy(model, result.deformed);
+  arap::SessionOptions sessionOptions;
+  sessionOptions.deformer = {.acceleration = options.acceleration,
+                             .window = options.accelWindow,
+                             .tolerance = options.tolerance};
+  sessionOptions.maxIterations = iterations;
+  arap::Session session(model, *choice->step, sessionOptions);
+  arap::SessionSnapshot last = session.latest();
+  if (iterations > 0) {
+    session.setConstraints(result.scenario.constraints, std::move(system.value()));
+    const auto start = std::chrono::steady_clock::now();
+    for (;;) {
+      last = session.wait(std::chrono::milliseconds(1000));
+      if (last.idle && last.change > 0) break;
+      if (!options.progress) continue;
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "iteration %d  energy %.9g  %.1f s\n", last.iterations, last.energy,
+                   elapsed);
+    }
+    if (!last.error.empty())
+      return arap::makeError(options.scenarioPath.string() + ": " + last.error);
+    result.iterations = session.history();
+    result.converged = last.converged;
+    result.deformed = *last.positions;
+  } else {
+    result.deformed = model.rest.positions;
+    result.scenario.constraints.applyTargets(model.rest.positions, result.deformed);
+  }
+  // The reported energy is always computed in double on the CPU, whatever the backend.
+  result.energy = result.backend == "cpu" && !result.iterations.empty()
+                      ? result.iterations.back().energy
+                      : arap::arapEnergy(model, result.deformed);
   return result;
 }
 

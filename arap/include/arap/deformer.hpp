@@ -84,10 +84,12 @@ class Deformer {
   double energy();
 
  private:
-  void changed();                         // the problem or the pose changed
-  void ensureFit(double& ms);             // rhs_ and energy_ for positions_
-  void scatter(const FreeVectors& free);  // free rows of positions_ ← free
-  void gatherFree();                      // free_ ← free rows of positions_
+  void changed();                                         // the problem or the pose changed
+  void ensureFit(double& ms);                             // rhs_ and energy_ for positions_
+  void solvePlain(IterationStats& stats);                 // image_ ← G(free_), and the residual
+  void moveTo(FreeVectors& free, IterationStats& stats);  // free_ ← free (swapped), fitted
+  void scatter(const FreeVectors& free);                  // free rows of positions_ ← free
+  void gatherFree();                                      // free_ ← free rows of positions_
 
   const ArapModel& model_;
   LocalStep& local_;
@@ -103,6 +105,10 @@ class Deformer {
   FreeVectors constrained_;               // L_fc x_c for the current targets
   FreeVectors b_, image_, extrapolated_;  // scratch: b_f − L_fc x_c, G(x), Anderson's iterate
   std::unique_ptr<detail::Anderson> anderson_;
+  // sr_arap's residual test of an accelerated iterate, made at the next iteration.
+  bool checkPending_ = false;
+  double pendingResidual_ = 0;
+  FreeVectors pendingImage_;  // the plain image to fall back to
   ConvergenceMonitor monitor_;
 };
 
