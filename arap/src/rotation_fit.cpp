@@ -116,10 +116,9 @@ Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& s, Eigen::Quaterniond
     const Eigen::Matrix3d n = s * r;
     const double trace = n.trace();
     const double h0 = n(1, 2) - n(2, 1), h1 = n(2, 0) - n(0, 2), h2 = n(0, 1) - n(1, 0);
-    // The gradient is the skew part of N: at the maximum N is symmetric. 1e-8 of tr N leaves
-    // the rotation accurate to about that while the pose still moves; warm-started from it,
-    // the next iteration's first step squares the error, so at convergence it is exact.
-    if (h0 * h0 + h1 * h1 + h2 * h2 <= 1e-16 * trace * trace && trace > 0) {
+    // The gradient is the skew part of N: at the maximum N is symmetric. Under 1e-12 of tr N
+    // the last step (quadratic convergence) has already taken the rotation to round-off.
+    if (h0 * h0 + h1 * h1 + h2 * h2 <= 1e-24 * trace * trace && trace > 0) {
       guess = Eigen::Quaterniond(w, x, y, z);
       return r;
     }

@@ -10,6 +10,7 @@
 #include "arap/deformer.hpp"
 #include "arap/mesh_io.hpp"
 #include "arap/scenario.hpp"
+#include "arap/system.hpp"
 #include "commands.hpp"
 #include "deform_job.hpp"
 
@@ -21,6 +22,8 @@ struct BenchArgs {
   std::vector<std::string> meshes;
   int iterations = 20;
   int factorizations = 3;
+  int plainLimit = 3000;
+  int window = 5;
   std::string backend = "cpu";
   std::string weights = "cotan_clamped";
   std::string energy = "spokes";
@@ -40,40 +43,106 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
 }
 
+// One run from the rest pose (targets pasted in) until converged or `limit` iterations.
+struct ConvergeRun {
+  std::vector<arap::IterationStats> iterations;
+  bool converged = false;
+};
+
+ConvergeRun converge(const arap::ArapModel& model, arap::LocalStep& step,
+                     const std::shared_ptr<const arap::System>& system,
+                     const arap::Constraints& constraints, arap::DeformerOptions options,
+                     int limit) {
+  arap::Deformer deformer(model, step, options);
+  deformer.setSystem(system, constraints);
+  ConvergeRun run;
+  run.iterations = deformer.run(limit);
+  run.converged = deformer.converged();
+  return run;
+}
+
+// Milliseconds (factorization included) and iterations until the energy first reaches `goal`.
+nlohmann::json timeToEnergy(const ConvergeRun& run, double factorizeMs, double goal) {
+  double ms = factorizeMs;
+  for (std::size_t k = 0; k < run.iterations.size(); ++k) {
+    ms += run.iterations[k].ms;
+    if (run.iterations[k].energy <= goal) return {{"iterations", k + 1}, {"ms", ms}};
+  }
+  return nullptr;
+}
+
+nlohmann::json describe(const ConvergeRun& run, double factorizeMs) {
+  double ms = 0;
+  int accelerated = 0;
+  for (const auto& it : run.iterations) {
+    ms += it.ms;
+    accelerated += it.accelerated;
+  }
+  return {{"converged", run.converged},
+          {"iterations", run.iterations.size()},
+          {"accelerated", accelerated},
+          {"iterations_ms", ms},
+          {"ms", factorizeMs + ms},
+          {"energy", run.iterations.empty() ? 0.0 : run.iterations.back().energy}};
+}
+
 arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                                       const BenchArgs& args, Backend backend,
                                       arap::WeightType weights, arap::EnergyType energy) {
   const arap::Scenario bend = makeBendScenario(mesh);
+  // A second constrained set for refactorization: the same rule over 15 % of the long axis.
+  const arap::Scenario wider = makeBendScenario(mesh, 0.15);
   auto start = std::chrono::steady_clock::now();
   const arap::ArapModel model = arap::buildModel(std::move(mesh), weights, energy);
   const double modelMs = msSince(start);
   auto choice = makeLocalStep(backend, model);
   if (!choice) return choice.error();
 
-  // Each factorization is what a change of the constrained set costs.
-  std::vector<double> buildMs, factorMs;
+  // Cold: a mesh with its constraint set to a usable factor, the ordering included. Warm: a
+  // different constraint set on the same mesh, reusing the mesh's ordering.
+  std::vector<double> coldMs, warmMs;
   std::shared_ptr<const arap::System> system;
-  const auto mask = bend.constraints.constrainedMask(model.rest.vertexCount());
+  std::shared_ptr<const arap::Ordering> ordering;
+  const auto n = model.rest.vertexCount();
   for (int k = 0; k < std::max(1, args.factorizations); ++k) {
-    start = std::chrono::steady_clock::now();
-    auto built = arap::System::build(model, mask);
+    auto built = arap::System::build(model, bend.constraints.constrainedMask(n));
     if (!built) return arap::makeError(name + ": " + built.error().message);
-    buildMs.push_back(msSince(start));
-    factorMs.push_back(built.value()->factorizeMs());
+    coldMs.push_back(built.value()->factorizeMs());
     system = std::move(built.value());
+    if (k == 0) ordering = arap::computeOrdering(model);
+    auto other = arap::System::build(model, wider.constraints.constrainedMask(n),
+                                     arap::SolverKind::Auto, ordering);
+    if (!other) return arap::makeError(name + ": " + other.error().message);
+    warmMs.push_back(other.value()->factorizeMs());
   }
+  const double factorizeMs = median(coldMs);
 
-  arap::Deformer deformer(model, *choice->step);
+  // Per-iteration cost: plain iterations from the rest pose.
+  arap::Deformer deformer(model, *choice->step, {.acceleration = arap::Acceleration::None});
   deformer.setSystem(system, bend.constraints);
   const double initialEnergy = deformer.energy();
   std::vector<double> local, global, total;
-  nlohmann::json energies = nlohmann::json::array();
   for (int k = 0; k < args.iterations; ++k) {
     const auto s = deformer.iterate();
     local.push_back(s.localMs);
     global.push_back(s.globalMs);
-    total.push_back(s.localMs + s.globalMs);
-    energies.push_back(s.energy);
+    total.push_back(s.ms);
+  }
+
+  // To convergence, without and with acceleration, under the default stopping rule.
+  const ConvergeRun plain = converge(model, *choice->step, system, bend.constraints,
+                                     {.acceleration = arap::Acceleration::None}, args.plainLimit);
+  const ConvergeRun accelerated = converge(
+      model, *choice->step, system, bend.constraints,
+      {.acceleration = arap::Acceleration::Anderson, .window = args.window}, kMaxIterations);
+  std::vector<double> accelIteration;
+  for (const auto& it : accelerated.iterations) accelIteration.push_back(it.ms);
+  nlohmann::json toPlain1000 = nullptr;
+  if (plain.iterations.size() >= 1000) {
+    const double goal = plain.iterations[999].energy * (1 + 1e-9);
+    toPlain1000 = {{"energy", plain.iterations[999].energy},
+                   {"none", timeToEnergy(plain, factorizeMs, goal)},
+                   {"anderson", timeToEnergy(accelerated, factorizeMs, goal)}};
   }
   return nlohmann::json{{"mesh", name},
                         {"vertices", model.rest.vertexCount()},
@@ -83,18 +152,24 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                         {"energy_type", std::string(arap::toString(energy))},
                         {"backend", choice->name},
                         {"solver", system->solverName()},
+                        {"ordering", system->orderingName()},
                         {"threads", std::thread::hardware_concurrency()},
                         {"model_ms", modelMs},
-                        {"system_build_ms", median(buildMs)},
-                        {"factorize_ms", median(factorMs)},
+                        {"factorize_ms", factorizeMs},
+                        {"ordering_ms", system->orderingMs()},
+                        {"refactorize_ms", median(warmMs)},
                         {"factor_nonzeros", system->factorNonZeros()},
                         {"iterations", args.iterations},
                         {"local_ms", median(local)},
                         {"global_ms", median(global)},
                         {"iteration_ms", median(total)},
+                        {"accelerated_iteration_ms", median(accelIteration)},
                         {"initial_energy", initialEnergy},
-                        {"final_energy", deformer.energy()},
-                        {"energies", energies}};
+                        {"converge",
+                         {{"tolerance", arap::kDefaultTolerance},
+                          {"none", describe(plain, factorizeMs)},
+                          {"anderson", describe(accelerated, factorizeMs)}}},
+                        {"to_plain_1000_energy", toPlain1000}};
 }
 
 int runBench(const BenchArgs& args) {
@@ -109,10 +184,15 @@ int runBench(const BenchArgs& args) {
   auto run = [&](const std::string& name, arap::Mesh mesh) -> int {
     auto r = benchOne(name, std::move(mesh), args, *backend, *weights, *energy);
     if (!r) return badInput(r.error().message);
-    std::cerr << name << ": factorize " << (*r)["factorize_ms"].get<double>() << " ms, iteration "
-              << (*r)["iteration_ms"].get<double>() << " ms (local "
-              << (*r)["local_ms"].get<double>() << ", global " << (*r)["global_ms"].get<double>()
-              << ")\n";
+    const auto& c = (*r)["converge"];
+    std::fprintf(stderr,
+                 "%s: factorize %.1f ms (again %.1f), iteration %.2f ms (local %.2f, global "
+                 "%.2f), converged in %d iterations / %.0f ms accelerated, %d / %.0f ms plain\n",
+                 name.c_str(), (*r)["factorize_ms"].get<double>(),
+                 (*r)["refactorize_ms"].get<double>(), (*r)["iteration_ms"].get<double>(),
+                 (*r)["local_ms"].get<double>(), (*r)["global_ms"].get<double>(),
+                 c["anderson"]["iterations"].get<int>(), c["anderson"]["ms"].get<double>(),
+                 c["none"]["iterations"].get<int>(), c["none"]["ms"].get<double>());
     out.push_back(std::move(*r));
     return 0;
   };
@@ -146,8 +226,13 @@ void registerBench(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--factorizations", args->factorizations, "factorizations to time")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--backend", args->backend, kBackendHelp);
+  cmd->add_option("--plain-limit", args->plainLimit,
+                  "most plain iterations of the run to convergence without acceleration")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--accel-window", args->window, "Anderson's history length")
+      ->check(CLI::Range(1, 50));
   cmd->add_option("--weights", args->weights, "cotan, cotan_clamped or uniform");
-  cmd->add_option("--energy", args->energy, "spokes or spokes_and_rims");
+  cmd->add_option("--energy", args->energy, "spokes, spokes_and_rims or sr_arap");
   cmd->add_option("-o,--output", args->output, "also write the JSON here");
   addTraceOption(cmd, args->trace);
   cmd->callback([args, &runner] {

@@ -1,4 +1,5 @@
-// `arap deform SCENARIO.json`: deform in batch, write the mesh and a JSON report.
+// `arap deform SCENARIO.json`: deform in batch, write the mesh and a JSON
+// report.
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -17,7 +18,9 @@ namespace {
 struct DeformArgs {
   std::string scenario;
   int iterations = -1;
-  double tolerance = 0;
+  double tolerance = arap::kDefaultTolerance;
+  std::string accel = "anderson";
+  int accelWindow = 5;
   std::string backend = "auto";
   std::string device;
   std::string meshRoot;
@@ -26,79 +29,116 @@ struct DeformArgs {
   std::string trace;
 };
 
-bool writableMeshExtension(const std::filesystem::path& p) {
+bool writableMeshExtension(const std::filesystem::path &p) {
   auto ext = p.extension().string();
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (auto &c : ext)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext == ".obj" || ext == ".ply";
 }
 
-std::string reportJson(const DeformResult& r) {
-  nlohmann::json doc = {{"scenario", r.scenario.name},
-                        {"mesh", r.meshPath.string()},
-                        {"vertices", r.model->rest.vertexCount()},
-                        {"faces", r.model->rest.faceCount()},
-                        {"free_vertices", r.freeVertices},
-                        {"energy_type", std::string(arap::toString(r.model->energyType))},
-                        {"weights", std::string(arap::toString(r.model->weightType))},
-                        {"backend", r.backend},
-                        {"solver", r.solver},
-                        {"factorize_ms", r.factorizeMs},
-                        {"iterations", nlohmann::json::array()},
-                        {"energy", r.energy}};
-  for (const auto& it : r.iterations)
-    doc["iterations"].push_back(
-        {{"energy", it.energy}, {"local_ms", it.localMs}, {"global_ms", it.globalMs}});
+std::string reportJson(const DeformResult &r) {
+  nlohmann::json doc = {
+      {"scenario", r.scenario.name},
+      {"mesh", r.meshPath.string()},
+      {"vertices", r.model->rest.vertexCount()},
+      {"faces", r.model->rest.faceCount()},
+      {"free_vertices", r.freeVertices},
+      {"energy_type", std::string(arap::toString(r.model->energyType))},
+      {"weights", std::string(arap::toString(r.model->weightType))},
+      {"backend", r.backend},
+      {"solver", r.solver},
+      {"factorize_ms", r.factorizeMs},
+      {"ordering", r.ordering},
+      {"accel", std::string(arap::toString(r.acceleration))},
+      {"accel_window", r.accelWindow},
+      {"tolerance", r.tolerance},
+      {"converged", r.converged},
+      {"iterations", nlohmann::json::array()},
+      {"energy", r.energy}};
+  for (const auto &it : r.iterations)
+    doc["iterations"].push_back({{"energy", it.energy},
+                                 {"ms", it.ms},
+                                 {"local_ms", it.localMs},
+                                 {"global_ms", it.globalMs},
+                                 {"accel_ms", it.accelMs},
+                                 {"accelerated", it.accelerated},
+                                 {"residual", it.residual}});
   return doc.dump(2) + "\n";
 }
 
-int runDeform(const DeformArgs& args) {
+int runDeform(const DeformArgs &args) {
   if (!args.output.empty() && !writableMeshExtension(args.output))
-    return badInput("-o " + args.output + ": the output must end in .obj or .ply");
+    return badInput("-o " + args.output +
+                    ": the output must end in .obj or .ply");
   auto backend = parseBackend(args.backend);
-  if (!backend) return badInput(backend.error().message);
+  if (!backend)
+    return badInput(backend.error().message);
   if (args.tolerance < 0 || !std::isfinite(args.tolerance))
     return badInput("--tolerance must be a finite number ≥ 0");
+  auto accel = arap::parseAcceleration(args.accel);
+  if (!accel)
+    return badInput("--accel must be none or anderson");
 
   DeformOptions options;
   options.scenarioPath = args.scenario;
   options.meshRoot = args.meshRoot;
   options.iterations = args.iterations;
   options.tolerance = args.tolerance;
+  options.acceleration = *accel;
+  options.accelWindow = args.accelWindow;
   options.backend = *backend;
   options.deviceName = args.device;
   auto result = deformScenario(options);
-  if (!result) return badInput(result.error().message);
+  if (!result)
+    return badInput(result.error().message);
 
   if (!args.output.empty()) {
     arap::Mesh out{result->deformed, result->model->rest.triangles};
-    if (auto w = arap::writeMesh(args.output, out); !w) return badInput(w.error().message);
+    if (auto w = arap::writeMesh(args.output, out); !w)
+      return badInput(w.error().message);
   }
   if (!args.report.empty())
-    if (auto w = arap::writeFileAtomically(args.report, reportJson(*result)); !w)
+    if (auto w = arap::writeFileAtomically(args.report, reportJson(*result));
+        !w)
       return badInput(w.error().message);
-  std::fprintf(stderr, "%s: %zu vertices (%zu free), %zu iterations, energy %.9g, %s, %s\n",
-               result->scenario.name.c_str(), result->model->rest.vertexCount(),
-               result->freeVertices, result->iterations.size(), result->energy,
-               result->backend.c_str(), result->solver.c_str());
+  std::fprintf(
+      stderr,
+      "%s: %zu vertices (%zu free), %zu iterations, energy %.9g, %s, %s\n",
+      result->scenario.name.c_str(), result->model->rest.vertexCount(),
+      result->freeVertices, result->iterations.size(), result->energy,
+      result->backend.c_str(), result->solver.c_str());
   return 0;
 }
 
-}  // namespace
+} // namespace
 
-void registerDeform(CLI::App& app, CommandRunner& runner) {
+void registerDeform(CLI::App &app, CommandRunner &runner) {
   auto args = std::make_shared<DeformArgs>();
-  CLI::App* cmd = app.add_subcommand("deform", "Deform a mesh as a scenario file says");
-  cmd->add_option("scenario", args->scenario, "scenario file (JSON)")->required();
-  cmd->add_option("--iterations", args->iterations,
-                  "local/global iterations (default: the scenario's)")
+  CLI::App *cmd =
+      app.add_subcommand("deform", "Deform a mesh as a scenario file says");
+  cmd->add_option("scenario", args->scenario, "scenario file (JSON)")
+      ->required();
+  cmd->add_option(
+         "--iterations", args->iterations,
+         "at most this many local/global iterations (default: until converged)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--tolerance", args->tolerance,
-                  "stop when the relative energy change falls under this");
+  cmd->add_option(
+      "--tolerance", args->tolerance,
+      "converged when the estimated RMS distance to the solution is under this "
+      "fraction of the bounding-box diagonal (default 1e-8; 0: run every "
+      "iteration)");
+  cmd->add_option("--accel", args->accel,
+                  "acceleration: anderson (default) or none");
+  cmd->add_option("--accel-window", args->accelWindow,
+                  "Anderson's history length (default 5)")
+      ->check(CLI::Range(1, 50));
   cmd->add_option("--backend", args->backend, kBackendHelp);
   cmd->add_option("--device", args->device, "Vulkan device name (substring)");
-  cmd->add_option("--mesh-root", args->meshRoot, "folder the scenario's mesh path is relative to");
+  cmd->add_option("--mesh-root", args->meshRoot,
+                  "folder the scenario's mesh path is relative to");
   cmd->add_option("-o,--output", args->output, "deformed mesh (.obj or .ply)");
-  cmd->add_option("--report", args->report, "JSON report: timings and energy per iteration");
+  cmd->add_option("--report", args->report,
+                  "JSON report: timings and energy per iteration");
   addTraceOption(cmd, args->trace);
   cmd->callback([args, &runner] {
     runner.run = [args] {
@@ -107,4 +147,4 @@ void registerDeform(CLI::App& app, CommandRunner& runner) {
   });
 }
 
-}  // namespace app
+} // namespace app

@@ -43,12 +43,21 @@ TEST(CliDeform, WritesMeshAndReport) {
                           "iterations", "energy"})
     EXPECT_TRUE(report.contains(key)) << key;
   EXPECT_EQ(report["backend"], "cpu");
-  ASSERT_EQ(report["iterations"].size(), 5u);
+  // Without --iterations the run goes on until converged (the scenario's 5 do not stop it).
+  EXPECT_EQ(report["converged"], true);
+  EXPECT_EQ(report["accel"], "anderson");
+  ASSERT_GT(report["iterations"].size(), 5u);
+  int accelerated = 0;
+  double previous = 1e300;
   for (const auto& it : report["iterations"]) {
-    EXPECT_TRUE(it.contains("energy"));
-    EXPECT_TRUE(it.contains("local_ms"));
-    EXPECT_TRUE(it.contains("global_ms"));
+    for (const char* key : {"energy", "ms", "local_ms", "global_ms", "accelerated", "residual"})
+      EXPECT_TRUE(it.contains(key)) << key;
+    EXPECT_GE(it["ms"].get<double>(), it["local_ms"].get<double>());
+    EXPECT_LE(it["energy"].get<double>(), previous * (1 + 1e-13));
+    previous = it["energy"].get<double>();
+    accelerated += it["accelerated"].get<bool>();
   }
+  EXPECT_GT(accelerated, 0);
   // Handles are on their targets in the written file, to full precision.
   const auto& h = c.s.constraints.handles[0];
   const auto tube = arap::makeTube(16, 8);
@@ -65,6 +74,19 @@ TEST(CliDeform, IterationsAndToleranceOptions) {
   ASSERT_EQ(r.status, 0) << r.err;
   auto report = nlohmann::json::parse(test::readText(c.dir / "report.json"));
   EXPECT_LT(report["iterations"].size(), 400u);
+  EXPECT_EQ(report["converged"], true);
+  // --tolerance 0 runs every requested iteration; --accel none takes no accelerated step.
+  r = test::runCli("deform " + c.q(c.scenario) +
+                   " --backend cpu --iterations 7 --tolerance 0 --accel none --report " +
+                   c.q(c.dir / "report.json"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  report = nlohmann::json::parse(test::readText(c.dir / "report.json"));
+  ASSERT_EQ(report["iterations"].size(), 7u);
+  EXPECT_EQ(report["converged"], false);
+  for (const auto& it : report["iterations"]) EXPECT_EQ(it["accelerated"], false);
+  r = test::runCli("deform " + c.q(c.scenario) + " --backend cpu --accel fast");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--accel"), std::string::npos) << r.err;
 }
 
 struct BadRun {

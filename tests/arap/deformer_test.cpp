@@ -230,7 +230,7 @@ TEST(Deformer, MovingTargetsDoesNotRefactor) {
             bend.constraints.handles[0].transform.apply(tube.positions.row(v).transpose()));
 }
 
-TEST(Deformer, ToleranceStopsEarly) {
+TEST(Deformer, ToleranceStopsEarlyAndZeroRunsEveryIteration) {
   const auto tube = arap::makeTube(16, 8);
   const auto bend = arap::makeBendScenario(tube);
   const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
@@ -239,9 +239,11 @@ TEST(Deformer, ToleranceStopsEarly) {
   ASSERT_TRUE(d.setConstraints(bend.constraints).ok());
   const auto stats = d.run(1000, 1e-3);
   EXPECT_LT(stats.size(), 1000u);
-  ASSERT_GE(stats.size(), 2u);
-  const double last = stats[stats.size() - 1].energy, prev = stats[stats.size() - 2].energy;
-  EXPECT_LE(std::abs(last - prev), 1e-3 * prev);
+  EXPECT_TRUE(d.converged());
+  d.resetPose();
+  EXPECT_FALSE(d.converged());
+  EXPECT_EQ(d.run(37, 0).size(), 37u);
+  EXPECT_FALSE(d.converged());
 }
 
 }  // namespace

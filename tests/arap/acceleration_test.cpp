@@ -1,0 +1,259 @@
+// Anderson acceleration and the stopping rule: the energy never rises, accelerated and plain
+// iterations converge to the same pose (and to the established libraries' results), and a run
+// that says it converged is as close to the solution as its tolerance claims.
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include "arap/convergence.hpp"
+#include "arap/deformer.hpp"
+#include "arap/local_step.hpp"
+#include "arap/mesh_io.hpp"
+#include "arap/scenario.hpp"
+#include "arap/test_support.hpp"
+
+namespace {
+
+using arap::Acceleration;
+using arap::EnergyType;
+using arap::WeightType;
+
+double rmsOverDiagonal(const arap::Positions& a, const arap::Positions& b) {
+  return std::sqrt((a - b).rowwise().squaredNorm().mean()) / arap::boundingBoxDiagonal(b);
+}
+
+struct Problem {
+  arap::Scenario scenario;
+  arap::Mesh mesh;
+};
+
+Problem loadShared(const std::filesystem::path& path) {
+  auto scenario = arap::loadScenario(path);
+  EXPECT_TRUE(scenario.ok()) << (scenario.ok() ? "" : scenario.error().message);
+  auto meshPath = arap::resolveMeshPath(*scenario, path, test::sharedDir());
+  EXPECT_TRUE(meshPath.ok());
+  auto mesh = arap::readMesh(*meshPath);
+  EXPECT_TRUE(mesh.ok());
+  return {std::move(*scenario), std::move(*mesh)};
+}
+
+Problem tubeBend() {
+  Problem p;
+  p.mesh = arap::makeTube(32, 12);
+  p.scenario = arap::makeBendScenario(p.mesh);
+  p.scenario.weights = WeightType::CotanClamped;
+  return p;
+}
+
+struct Solved {
+  arap::Positions positions;
+  std::vector<arap::IterationStats> stats;
+  bool converged = false;
+};
+
+Solved solve(const arap::ArapModel& model, const arap::Constraints& constraints,
+             arap::DeformerOptions options, int maxIterations = 20000) {
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Deformer d(model, *local, options);
+  EXPECT_TRUE(d.setConstraints(constraints).ok());
+  Solved s;
+  s.stats = d.run(maxIterations);
+  s.positions = d.positions();
+  s.converged = d.converged();
+  return s;
+}
+
+TEST(Anderson, EnergyNeverRisesAndMostIteratesAreAccelerated) {
+  const Problem p = tubeBend();
+  for (auto energy : {EnergyType::Spokes, EnergyType::SpokesAndRims}) {
+    const auto model = arap::buildModel(p.mesh, p.scenario.weights, energy);
+    const Solved s = solve(model, p.scenario.constraints,
+                           {.acceleration = Acceleration::Anderson, .tolerance = 0}, 150);
+    ASSERT_EQ(s.stats.size(), 150u);
+    int accelerated = 0;
+    for (std::size_t k = 1; k < s.stats.size(); ++k) {
+      EXPECT_LE(s.stats[k].energy, s.stats[k - 1].energy * (1 + 1e-13) + 1e-300)
+          << "iteration " << k + 1;
+      accelerated += s.stats[k].accelerated;
+    }
+    EXPECT_FALSE(s.stats[0].accelerated);  // no history yet
+    EXPECT_GT(accelerated, 75) << "Anderson steps were nearly always refused";
+  }
+}
+
+TEST(Anderson, ConvergesToThePlainResultInFarFewerIterations) {
+  const Problem p = tubeBend();
+  const auto model = arap::buildModel(p.mesh, p.scenario.weights, p.scenario.energy);
+  const Solved plain = solve(model, p.scenario.constraints, {.acceleration = Acceleration::None});
+  const Solved fast =
+      solve(model, p.scenario.constraints, {.acceleration = Acceleration::Anderson});
+  ASSERT_TRUE(plain.converged);
+  ASSERT_TRUE(fast.converged);
+  EXPECT_LT(rmsOverDiagonal(fast.positions, plain.positions), 1e-7);
+  EXPECT_LT(fast.stats.size() * 3, plain.stats.size())
+      << fast.stats.size() << " accelerated against " << plain.stats.size() << " plain";
+}
+
+// Plain iterations contract slowly, so their steps get small long before the pose is close:
+// a run that reports convergence must be within (a small multiple of) its tolerance of the
+// solution, which a test on the step or on the energy change alone would not give.
+TEST(StoppingRule, AConvergedRunIsWithinItsTolerance) {
+  const Problem p = tubeBend();
+  const auto model = arap::buildModel(p.mesh, p.scenario.weights, p.scenario.energy);
+  const Solved exact = solve(model, p.scenario.constraints,
+                             {.acceleration = Acceleration::Anderson, .tolerance = 1e-13});
+  ASSERT_TRUE(exact.converged);
+  for (auto acceleration : {Acceleration::None, Acceleration::Anderson})
+    for (double tolerance : {1e-4, 1e-6}) {
+      const Solved s = solve(model, p.scenario.constraints,
+                             {.acceleration = acceleration, .tolerance = tolerance});
+      ASSERT_TRUE(s.converged);
+      EXPECT_LT(rmsOverDiagonal(s.positions, exact.positions), 3 * tolerance)
+          << arap::toString(acceleration) << " at " << tolerance << " after " << s.stats.size();
+    }
+}
+
+TEST(StoppingRule, EstimatesTheDistanceFromTheContractionRate) {
+  // Residuals of a linear iteration with rate 0.99: r_k = 0.99^k. Its distance to the fixed
+  // point is r_k / 0.01, so a tolerance of 1e-6 needs r_k ≤ 1e-8, not ≤ 1e-6.
+  arap::ConvergenceMonitor monitor(1e-6);
+  int k = 0;
+  while (!monitor.add(std::pow(0.99, k)) && k < 100000) ++k;
+  EXPECT_LE(std::pow(0.99, k) / 0.01, 1.01e-6);
+  EXPECT_GT(std::pow(0.99, k - 3) / 0.01, 1e-6);
+  // Stagnating residuals (a rate of 1) never pass unless they are round-off.
+  arap::ConvergenceMonitor stuck(1e-6);
+  for (int j = 0; j < 100; ++j) EXPECT_FALSE(stuck.add(1e-7));
+  arap::ConvergenceMonitor roundOff(1e-6);
+  for (int j = 0; j < 3; ++j) roundOff.add(1e-15);
+  EXPECT_TRUE(roundOff.converged());
+  // Tolerance 0 never stops.
+  arap::ConvergenceMonitor never(0);
+  for (int j = 0; j < 10; ++j) EXPECT_FALSE(never.add(0.0));
+}
+
+// Converged results equal CGAL's 1000-iteration results where the weights are non-negative,
+// with and without acceleration.
+class SharedReference : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SharedReference, ConvergedResultMatchesWithAndWithoutAcceleration) {
+  ARAP_REQUIRE_SHARED();
+  const Problem p = loadShared(test::sharedDir() / "scenarios" / (GetParam() + ".json"));
+  auto reference = arap::readMesh(test::sharedDir() / "reference" / (GetParam() + "_1000.obj"));
+  ASSERT_TRUE(reference.ok());
+  const auto model = arap::buildModel(p.mesh, p.scenario.weights, p.scenario.energy);
+  for (auto acceleration : {Acceleration::None, Acceleration::Anderson}) {
+    const Solved s = solve(model, p.scenario.constraints, {.acceleration = acceleration});
+    ASSERT_TRUE(s.converged);
+    EXPECT_LT(rmsOverDiagonal(s.positions, reference->positions), 1e-6)
+        << arap::toString(acceleration);
+    for (std::size_t k = 1; k < s.stats.size(); ++k)
+      ASSERT_LE(s.stats[k].energy, s.stats[k - 1].energy * (1 + 1e-13)) << "iteration " << k + 1;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(NonNegativeWeights, SharedReference,
+                         ::testing::Values("bar1_bend", "armadillo_1k_bend",
+                                           "cactus_highres_bend"));
+
+// sr_arap (Levi & Gotsman 2014): the three shared scenarios against CGAL's SRE_ARAP.
+class SmoothRotationReference : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SmoothRotationReference, ConvergedResultMatchesCgal) {
+  ARAP_REQUIRE_SHARED();
+  const auto path = test::sharedDir() / "sr_scenarios" / (GetParam() + "_sr.json");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  const Problem p = loadShared(path);
+  ASSERT_EQ(p.scenario.energy, EnergyType::SrArap);
+  auto reference =
+      arap::readMesh(test::sharedDir() / "reference" / (GetParam() + "_sr_converged.obj"));
+  ASSERT_TRUE(reference.ok());
+  const auto model =
+      arap::buildModel(p.mesh, p.scenario.weights, p.scenario.energy, p.scenario.srAlpha);
+  const Solved s = solve(model, p.scenario.constraints, {.acceleration = Acceleration::Anderson});
+  ASSERT_TRUE(s.converged);
+  EXPECT_LT(rmsOverDiagonal(s.positions, reference->positions), 1e-5);
+  EXPECT_GT(s.stats.back().energy, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, SmoothRotationReference,
+                         ::testing::Values("bar1_bend", "armadillo_1k_bend",
+                                           "cactus_highres_bend"));
+
+TEST(SmoothRotation, AlphaZeroIsSpokes) {
+  const Problem p = tubeBend();
+  const auto spokes = arap::buildModel(p.mesh, p.scenario.weights, EnergyType::Spokes);
+  const auto sr = arap::buildModel(p.mesh, p.scenario.weights, EnergyType::SrArap, 0.0);
+  const arap::DeformerOptions options{.acceleration = Acceleration::None, .tolerance = 0};
+  const Solved a = solve(spokes, p.scenario.constraints, options, 40);
+  const Solved b = solve(sr, p.scenario.constraints, options, 40);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.stats.back().energy, b.stats.back().energy);
+}
+
+// Mean angle between the rotations of neighbouring vertices, fitted at the converged pose.
+double meanNeighbourAngle(const arap::ArapModel& model, const arap::Positions& pose) {
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Rotations rot;
+  for (int k = 0; k < 50; ++k) local->fit(pose, {.rotations = &rot});  // settle sr's rotations
+  const auto& t = model.topology;
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::uint32_t i = 0; i < t.vertexCount(); ++i)
+    for (auto e = t.offsets[i]; e < t.offsets[i + 1]; ++e) {
+      using M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
+      const Eigen::Matrix3d relative =
+          M(rot.row(i).data()).transpose() * M(rot.row(t.neighbors[e]).data());
+      sum += Eigen::AngleAxisd(relative).angle();
+      ++count;
+    }
+  return sum / static_cast<double>(count);
+}
+
+TEST(SmoothRotation, LargerAlphaSpreadsTheBend) {
+  const Problem p = tubeBend();
+  double previous = 1e300;
+  for (double alpha : {0.0, 0.05, 0.5}) {
+    const auto model = arap::buildModel(p.mesh, p.scenario.weights, EnergyType::SrArap, alpha);
+    const Solved s = solve(model, p.scenario.constraints, {.tolerance = 1e-9});
+    ASSERT_TRUE(s.converged) << alpha;
+    const double angle = meanNeighbourAngle(model, s.positions);
+    EXPECT_LT(angle, previous) << "alpha " << alpha;
+    previous = angle;
+  }
+}
+
+// The warm-started fit gives the robust fit's answer from any start: near, far, reflected or
+// rank-deficient covariances.
+TEST(ClosestRotationNear, AgreesWithTheRobustFit) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 400; ++k) {
+    Eigen::Matrix3d s;
+    for (int i = 0; i < 9; ++i) s.data()[i] = g(rng);
+    if (k % 4 == 1) {  // a flat one-ring
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(s, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Vector3d sigma = svd.singularValues();
+      sigma[2] = 0;
+      s = svd.matrixU() * sigma.asDiagonal() * svd.matrixV().transpose();
+    }
+    const Eigen::Matrix3d expected = arap::closestRotation(s);
+    // From far away, and from nearby (what the local step sees from one iteration to the next).
+    Eigen::Quaterniond far(g(rng), g(rng), g(rng), g(rng));
+    far.normalize();
+    Eigen::Quaterniond near =
+        Eigen::Quaterniond(expected) *
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 2, 3).normalized()));
+    for (Eigen::Quaterniond guess : {far, near}) {
+      const Eigen::Matrix3d r = arap::closestRotationNear(s, guess);
+      EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
+      EXPECT_GE((r * s).trace(), (expected * s).trace() - 1e-12 * s.norm()) << "case " << k;
+      EXPECT_LT((Eigen::Matrix3d(guess.toRotationMatrix()) - r).norm(), 1e-12);
+    }
+  }
+}
+
+}  // namespace
