@@ -14,7 +14,7 @@
 //     and those being fitted, in alternating halves (push constants say which);
 //   faces around a vertex: CSR faceOffsets[#V + 1], faceIds[]; triangles: #F × 3 uints;
 //   corner weights: #F × 3 floats, c^f of the edge opposite corner k at 3f + k;
-//   rhs, drawn positions and normals: #V × 3 floats;
+//   rhs: #V × 3 floats;
 //   fallbacks: uint groups, 1, 1, count, then count vertex ids.
 #ifndef ARAP_SHARED_H
 #define ARAP_SHARED_H
@@ -50,12 +50,10 @@ ARAP_CONST(uint, kTexelBindingCount, 12u);
 ARAP_CONST(uint, kBindQuaternions, 12u);
 ARAP_CONST(uint, kBindRhs, 13u);
 ARAP_CONST(uint, kBindEnergy, 14u);  // #V floats: vertex i's term of the energy
-ARAP_CONST(uint, kBindDrawPositions, 15u);
-ARAP_CONST(uint, kBindNormals, 16u);
 // The vertices whose Newton steps did not settle: a VkDispatchIndirectCommand (one group per
 // kLocalGroupSize of them), their count, then their ids. The robust fit runs on them alone.
-ARAP_CONST(uint, kBindFallbacks, 17u);
-ARAP_CONST(uint, kBindingCount, 18u);
+ARAP_CONST(uint, kBindFallbacks, 15u);
+ARAP_CONST(uint, kBindingCount, 16u);
 
 struct LocalStepPush {
   uint vertexCount;

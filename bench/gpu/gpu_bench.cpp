@@ -261,6 +261,8 @@ int main(int argc, char** argv) {
                           {"download", phase(&T::downloadMs)},
                           {"convert_out", phase(&T::convertOutMs)},
                           {"total", phase(&T::totalMs)}};
+    // Quality beside time: how many vertices the warm-started Newton fit left to the robust one.
+    m["gpu_fallback_vertices"] = phases.empty() ? 0u : phases.back().fallbackVertices;
     m["speedup_gpu_vs_scalar"] = scalarMs.wallMs / gpuMs.wallMs;
     m["speedup_gpu_vs_cpu"] = cpuMs.wallMs / gpuMs.wallMs;
     m["factorize_ms"] = system.value()->factorizeMs();

@@ -11,7 +11,9 @@ arap::Result<BackendChoice> makeLocalStep(Backend backend, const arap::ArapModel
                                           [[maybe_unused]] const std::string& deviceName) {
   if (backend == Backend::Cpu) return BackendChoice{arap::makeCpuLocalStep(model), "cpu", ""};
 #ifdef ARAP_WITH_GPU
-  auto context = engine::gpu::Context::create({.deviceName = deviceName});
+  engine::gpu::ContextOptions options;
+  options.deviceName = deviceName;
+  auto context = engine::gpu::Context::create(options);
   if (!context) {
     if (backend == Backend::Gpu) return context.error();
     return BackendChoice{arap::makeCpuLocalStep(model), "cpu", context.error().message};
@@ -23,9 +25,9 @@ arap::Result<BackendChoice> makeLocalStep(Backend backend, const arap::ArapModel
   const bool gpuDevice = type == vk::PhysicalDeviceType::eDiscreteGpu ||
                          type == vk::PhysicalDeviceType::eIntegratedGpu;
   if (backend == Backend::Auto && !gpuDevice)
-    return BackendChoice{arap::makeCpuLocalStep(model), "cpu",
-                         context.value()->deviceName() +
-                             " runs on the CPU, where the CPU step is faster"};
+    return BackendChoice{
+        arap::makeCpuLocalStep(model), "cpu",
+        context.value()->deviceName() + " runs on the CPU, where the CPU step is faster"};
   auto gpu = engine::GpuLocalStep::create(std::move(context.value()), model);
   if (gpu.ok()) return BackendChoice{std::move(gpu.value()), "gpu", ""};
   if (backend == Backend::Gpu) return gpu.error();

@@ -4,6 +4,7 @@ add_library(arap_gpu STATIC
   buffer.cpp
   pipeline.cpp
   timestamps.cpp
+  device_mesh.cpp
   gpu_local_step.cpp)
 target_include_directories(arap_gpu PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(arap_gpu PUBLIC arap_core Vulkan::Vulkan PRIVATE arap_warnings)
@@ -12,5 +13,4 @@ target_precompile_headers(arap_gpu PRIVATE <vulkan/vulkan_raii.hpp>)
 arap_embed_shaders(TARGET arap_gpu SOURCES
   ${PROJECT_SOURCE_DIR}/shaders/arap_rotations_spokes.comp
   ${PROJECT_SOURCE_DIR}/shaders/arap_rotations_rims.comp
-  ${PROJECT_SOURCE_DIR}/shaders/arap_rhs.comp
-  ${PROJECT_SOURCE_DIR}/shaders/arap_normals.comp)
+  ${PROJECT_SOURCE_DIR}/shaders/arap_rhs.comp)

@@ -1,6 +1,7 @@
 #include "engine/gpu/gpu_local_step.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
 #include <chrono>
@@ -13,6 +14,7 @@
 #include "arap_shared.h"
 #include "engine/gpu/buffer.hpp"
 #include "engine/gpu/context.hpp"
+#include "engine/gpu/device_mesh.hpp"
 #include "engine/gpu/pipeline.hpp"
 #include "engine/gpu/timestamps.hpp"
 
@@ -33,9 +35,6 @@ const std::uint32_t kRotationsRims[] = {
 const std::uint32_t kRhs[] = {
 #include "shaders/arap_rhs.comp.inc"
 };
-const std::uint32_t kNormals[] = {
-#include "shaders/arap_normals.comp.inc"
-};
 
 // The one place where CPU doubles become shader floats and back.
 void toFloat(std::span<const double> in, float* out) {
@@ -48,14 +47,6 @@ std::vector<float> toFloat(std::span<const double> in) {
   std::vector<float> out(in.size());
   toFloat(in, out.data());
   return out;
-}
-// Positions (#V by 3) as the shaders read them: #V × (x, y, z, 0) floats relative to `origin`,
-// the difference taken in double so that a mesh far from zero keeps its float precision.
-void toDevice(const arap::Positions& p, const Eigen::Vector3d& origin, float* out) {
-  for (Eigen::Index i = 0; i < p.rows(); ++i) {
-    for (int c = 0; c < 3; ++c) out[4 * i + c] = static_cast<float>(p(i, c) - origin[c]);
-    out[4 * i + 3] = 0.0f;
-  }
 }
 
 double msSince(std::chrono::steady_clock::time_point t) {
@@ -154,18 +145,17 @@ Entries makeEntries(const arap::ArapModel& model) {
 
 struct GpuLocalStep::Impl {
   Impl(std::unique_ptr<gpu::Context> ownedContext, const gpu::Context& ctx,
-       const arap::ArapModel& m)
-      : owned(std::move(ownedContext)), context(ctx), model(m) {}
+       const arap::ArapModel& m, const gpu::DeviceMesh* borrowed)
+      : owned(std::move(ownedContext)), context(ctx), model(m), mesh(borrowed) {}
 
   void createBuffers();
   void createPipelines();
   void recordFit(const vk::raii::CommandBuffer& cmd, bool energy, std::uint32_t parity) const;
-  void recordPublish(const vk::raii::CommandBuffer& cmd) const;
   void recordPositionsUpload(const vk::raii::CommandBuffer& cmd) const;
   void submitAndWait(const vk::raii::CommandBuffer& cmd) const;
   float* positionsTarget() const;
   const float* result(std::uint32_t binding) const;
-  const Buffer& buffer(std::uint32_t binding) const { return buffers[binding]; }
+  const Buffer& buffer(std::uint32_t binding) const { return *bound[binding]; }
   bool staged() const { return !buffer(sh::kBindPositions).hostVisible(); }
   bool smoothing() const { return model.energyType == arap::EnergyType::SrArap; }
 
@@ -174,12 +164,14 @@ struct GpuLocalStep::Impl {
   std::unique_ptr<gpu::Context> owned;  // null when the context is shared
   const gpu::Context& context;
   const arap::ArapModel& model;
+  const gpu::DeviceMesh* mesh;                 // triangles and face lists; owned or borrowed
+  std::unique_ptr<gpu::DeviceMesh> ownedMesh;  // null when borrowed
   std::size_t vertexCount = 0;
-  std::vector<Buffer> buffers;                       // indexed by binding (arap_shared.h)
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // the rest pose's bounding-box centre
-  std::vector<vk::raii::BufferView> views;           // of the texel bindings, same index
+  std::vector<Buffer> buffers;  // this step's own, in binding order (reserved: never moved)
+  std::array<const Buffer*, sh::kBindingCount> bound{};  // indexed by binding (arap_shared.h)
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();      // the rest pose's bounding-box centre
+  std::vector<vk::raii::BufferView> views;               // of the texel bindings, same index
   std::optional<Buffer> positionsStaging;  // where the positions buffer is not host-visible
-  std::optional<Buffer> drawStaging;       // likewise for the drawn positions
   // Likewise for the results.
   std::optional<Buffer> readQuaternions, readRhs, readEnergy, readFallbacks;
   vk::raii::DescriptorSetLayout setLayout = nullptr;
@@ -187,13 +179,11 @@ struct GpuLocalStep::Impl {
   // [fallback][energy]: the Newton pass and the robust pass over its list; without, with energy.
   vk::raii::Pipeline rotationsPipelines[2][2] = {{nullptr, nullptr}, {nullptr, nullptr}};
   vk::raii::Pipeline rhsPipelines[2] = {nullptr, nullptr};
-  vk::raii::Pipeline normalsPipeline = nullptr;
   vk::raii::DescriptorPool descriptorPool = nullptr;
   vk::raii::DescriptorSet descriptorSet = nullptr;  // freed before its pool
   std::optional<gpu::TimestampQueries> queries;
   vk::raii::CommandPool commandPool = nullptr;
-  // fit without / with energy writing quaternion half 1, then half 0, then publish; before the
-  // pool.
+  // fit without / with energy writing quaternion half 1, then half 0; before the pool.
   vk::raii::CommandBuffers commands = nullptr;
   vk::raii::Fence fence = nullptr;
   // The quaternion half the next fit writes (the other holds the last fit's rotations).
@@ -221,78 +211,61 @@ void GpuLocalStep::Impl::createBuffers() {
   const arap::Topology& topo = model.topology;
   using Usage = vk::BufferUsageFlagBits;
   const std::size_t n = vertexCount;
-  const std::size_t faces = model.rest.faceCount();
   const bool rims = model.energyType == arap::EnergyType::SpokesAndRims;
   const Entries entries = makeEntries(model);
 
-  auto add = [&](std::uint32_t binding, std::size_t bytes, vk::BufferUsageFlags usage) {
-    assert(buffers.size() == binding);
-    (void)binding;
+  if (!mesh) {
+    ownedMesh = std::make_unique<gpu::DeviceMesh>(context, model.rest, topo);
+    mesh = ownedMesh.get();
+  }
+  buffers.reserve(sh::kBindingCount);
+  // A buffer of `bytes`, filled with `data` when there is any.
+  auto add = [&](std::uint32_t binding, vk::BufferUsageFlags usage, std::size_t bytes,
+                 const void* data = nullptr) {
     // Never empty (spokes needs no corner weights): Vulkan wants a non-zero size, and a texel
     // view a whole number of texels.
-    buffers.emplace_back(context, std::max<std::size_t>(bytes, 16), usage,
-                         MemoryIntent::DeviceLocal);
+    Buffer& b = buffers.emplace_back(context, std::max<std::size_t>(bytes, 16), usage,
+                                     MemoryIntent::DeviceLocal);
+    if (data && bytes > 0) b.upload(context, data, bytes);
+    bound[binding] = &b;
+  };
+  auto addFloats = [&](std::uint32_t binding, const std::vector<float>& values) {
+    add(binding, Usage::eUniformTexelBuffer, values.size() * 4, values.data());
   };
   const auto texel = Usage::eUniformTexelBuffer;
-  add(sh::kBindOffsets, topo.offsets.size() * 4, texel);
-  add(sh::kBindNeighbors, topo.neighbors.size() * 4, texel);
-  add(sh::kBindFitEntries, entries.fit.size() * 4, texel);
-  add(sh::kBindRhsEntries, entries.rhs.size() * 4, texel);
-  add(sh::kBindSelfTerms, entries.self.size() * 4, texel);
-  add(sh::kBindPositions, n * 16, texel);
-  add(sh::kBindLastQuaternions, 2 * n * 16, texel | Usage::eStorageBuffer);
-  // The rest pose and the faces serve the spokes-and-rims energy (and the normals) only.
-  add(sh::kBindRest, rims ? n * 16 : 16, texel);
-  add(sh::kBindFaceOffsets, topo.faceOffsets.size() * 4, texel);
-  add(sh::kBindFaceIds, topo.faceIds.size() * 4, texel);
-  add(sh::kBindTriangles, faces * 12, texel | Usage::eIndexBuffer);
-  add(sh::kBindCornerWeights, model.cornerWeights.size() * 4, texel);
-  // Storage: the quaternions are bound twice, as texels to read and as a buffer to write.
-  buffers.emplace_back(context, 4, Usage::eStorageBuffer, MemoryIntent::DeviceLocal);
-  add(sh::kBindRhs, n * 12, Usage::eStorageBuffer);
-  add(sh::kBindEnergy, n * 4, Usage::eStorageBuffer);
-  add(sh::kBindDrawPositions, n * 12, Usage::eStorageBuffer | Usage::eVertexBuffer);
-  add(sh::kBindNormals, n * 12, Usage::eStorageBuffer | Usage::eVertexBuffer);
-  add(sh::kBindFallbacks, 16 + n * 4, Usage::eStorageBuffer | Usage::eIndirectBuffer);
-
-  auto put = [&](std::uint32_t binding, const void* data, std::size_t bytes) {
-    if (bytes > 0) buffers[binding].upload(context, data, bytes);
-  };
-  auto putFloats = [&](std::uint32_t binding, const std::vector<float>& values) {
-    put(binding, values.data(), values.size() * 4);
-  };
-  put(sh::kBindOffsets, topo.offsets.data(), topo.offsets.size() * 4);
-  put(sh::kBindNeighbors, topo.neighbors.data(), topo.neighbors.size() * 4);
-  putFloats(sh::kBindFitEntries, entries.fit);
-  putFloats(sh::kBindRhsEntries, entries.rhs);
-  putFloats(sh::kBindSelfTerms, entries.self);
+  add(sh::kBindOffsets, texel, topo.offsets.size() * 4, topo.offsets.data());
+  add(sh::kBindNeighbors, texel, topo.neighbors.size() * 4, topo.neighbors.data());
+  addFloats(sh::kBindFitEntries, entries.fit);
+  addFloats(sh::kBindRhsEntries, entries.rhs);
+  addFloats(sh::kBindSelfTerms, entries.self);
+  add(sh::kBindPositions, texel, n * 16);
   // Both halves start at the identity: the warm start of the first fit, and sr_arap's R_j
-  // before any fit.
+  // before any fit. Bound twice: as texels to read, as a storage buffer to write.
   std::vector<float> identity(8 * n, 0.0f);
   for (std::size_t i = 0; i < 2 * n; ++i) identity[4 * i + 3] = 1.0f;
-  putFloats(sh::kBindLastQuaternions, identity);
-  if (rims) {
-    std::vector<float> rest(4 * n);
-    toDevice(model.rest.positions, origin, rest.data());
-    putFloats(sh::kBindRest, rest);
-  }
-  put(sh::kBindFaceOffsets, topo.faceOffsets.data(), topo.faceOffsets.size() * 4);
-  put(sh::kBindFaceIds, topo.faceIds.data(), topo.faceIds.size() * 4);
-  put(sh::kBindTriangles, model.rest.triangles.data(), faces * 12);
-  putFloats(sh::kBindCornerWeights, toFloat(model.cornerWeights));
+  add(sh::kBindLastQuaternions, texel | Usage::eStorageBuffer, identity.size() * 4,
+      identity.data());
+  bound[sh::kBindQuaternions] = bound[sh::kBindLastQuaternions];
+  // The rest pose, the faces and their weights serve the spokes-and-rims energy only.
+  std::vector<float> rest(rims ? 4 * n : 4);
+  if (rims) gpu::toDeviceFloats(model.rest.positions, origin, rest.data(), 4);
+  addFloats(sh::kBindRest, rest);
+  bound[sh::kBindFaceOffsets] = &mesh->faceOffsets();
+  bound[sh::kBindFaceIds] = &mesh->faceIds();
+  bound[sh::kBindTriangles] = &mesh->triangles();
+  addFloats(sh::kBindCornerWeights, toFloat(model.cornerWeights));
+  add(sh::kBindRhs, Usage::eStorageBuffer, n * 12);
+  add(sh::kBindEnergy, Usage::eStorageBuffer, n * 4);
+  add(sh::kBindFallbacks, Usage::eStorageBuffer | Usage::eIndirectBuffer, 16 + n * 4);
 
   for (std::uint32_t b = 0; b < sh::kTexelBindingCount; ++b)
     views.emplace_back(
         context.device(),
-        vk::BufferViewCreateInfo({}, buffers[b].handle(), texelFormat(b), 0, VK_WHOLE_SIZE));
+        vk::BufferViewCreateInfo({}, buffer(b).handle(), texelFormat(b), 0, VK_WHOLE_SIZE));
 
   if (staged()) {
     positionsStaging.emplace(context, n * 16, vk::BufferUsageFlagBits::eTransferSrc,
                              MemoryIntent::Upload);
-  }
-  if (!buffer(sh::kBindDrawPositions).hostVisible()) {
-    drawStaging.emplace(context, n * 12, vk::BufferUsageFlagBits::eTransferSrc,
-                        MemoryIntent::Upload);
   }
   auto readback = [&](std::optional<Buffer>& out, std::uint32_t binding, std::size_t bytes) {
     if (!buffer(binding).hostVisible())
@@ -331,7 +304,6 @@ void GpuLocalStep::Impl::createPipelines() {
     const std::uint32_t constants[] = {energy, smooth, 0};
     rhsPipelines[energy] = gpu::makeComputePipeline(context, pipelineLayout, kRhs, constants);
   }
-  normalsPipeline = gpu::makeComputePipeline(context, pipelineLayout, kNormals);
 
   const vk::DescriptorPoolSize sizes[] = {
       {vk::DescriptorType::eUniformTexelBuffer, sh::kTexelBindingCount},
@@ -344,8 +316,7 @@ void GpuLocalStep::Impl::createPipelines() {
           .front());
   std::vector<vk::DescriptorBufferInfo> infos;
   for (std::uint32_t b = sh::kTexelBindingCount; b < sh::kBindingCount; ++b) {
-    const std::uint32_t source = b == sh::kBindQuaternions ? sh::kBindLastQuaternions : b;
-    infos.emplace_back(buffers[source].handle(), 0, VK_WHOLE_SIZE);
+    infos.emplace_back(buffer(b).handle(), 0, VK_WHOLE_SIZE);
   }
   std::vector<vk::BufferView> texelViews;
   for (const auto& v : views) texelViews.push_back(*v);
@@ -363,11 +334,10 @@ void GpuLocalStep::Impl::createPipelines() {
   queries.emplace(context, kSlotCount);
   commandPool = vk::raii::CommandPool(device, vk::CommandPoolCreateInfo({}, context.queueFamily()));
   commands = vk::raii::CommandBuffers(
-      device, vk::CommandBufferAllocateInfo(*commandPool, vk::CommandBufferLevel::ePrimary, 5));
+      device, vk::CommandBufferAllocateInfo(*commandPool, vk::CommandBufferLevel::ePrimary, 4));
   for (std::uint32_t parityOf = 0; parityOf < 2; ++parityOf)
     for (std::uint32_t energy = 0; energy < 2; ++energy)
       recordFit(commands[2 * parityOf + energy], energy == 1, parityOf);
-  recordPublish(commands[4]);
   fence = vk::raii::Fence(device, vk::FenceCreateInfo());
 }
 
@@ -450,31 +420,6 @@ void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool ener
   cmd.end();
 }
 
-void GpuLocalStep::Impl::recordPublish(const vk::raii::CommandBuffer& cmd) const {
-  using Stage = vk::PipelineStageFlagBits;
-  using Access = vk::AccessFlagBits;
-  sh::LocalStepPush push{};
-  push.vertexCount = static_cast<std::uint32_t>(vertexCount);
-  cmd.begin(vk::CommandBufferBeginInfo());
-  memoryBarrier(cmd, Stage::eAllCommands, Access::eMemoryWrite, Stage::eAllCommands,
-                Access::eMemoryRead | Access::eMemoryWrite);
-  if (drawStaging) {
-    cmd.copyBuffer(drawStaging->handle(), buffer(sh::kBindDrawPositions).handle(),
-                   vk::BufferCopy(0, 0, vertexCount * 12));
-    memoryBarrier(cmd, Stage::eTransfer, Access::eTransferWrite, Stage::eComputeShader,
-                  Access::eShaderRead);
-  }
-  cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout, 0, *descriptorSet, {});
-  cmd.pushConstants<sh::LocalStepPush>(*pipelineLayout, vk::ShaderStageFlagBits::eCompute, 0, push);
-  cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *normalsPipeline);
-  cmd.dispatch(gpu::groupCount(vertexCount, sh::kLocalGroupSize), 1, 1);
-  // The renderer's later submissions read positions and normals as vertex attributes.
-  memoryBarrier(cmd, Stage::eComputeShader, Access::eShaderWrite,
-                Stage::eVertexInput | Stage::eVertexShader | Stage::eComputeShader,
-                Access::eVertexAttributeRead | Access::eShaderRead);
-  cmd.end();
-}
-
 void GpuLocalStep::Impl::submitAndWait(const vk::raii::CommandBuffer& cmd) const {
   context.device().resetFences(*fence);
   context.submit(*cmd, *fence);
@@ -508,7 +453,8 @@ namespace {
 
 arap::Result<std::unique_ptr<GpuLocalStep::Impl>> makeImpl(std::unique_ptr<gpu::Context> owned,
                                                            const gpu::Context& context,
-                                                           const arap::ArapModel& model) {
+                                                           const arap::ArapModel& model,
+                                                           const gpu::DeviceMesh* mesh) {
   const std::size_t n = model.rest.vertexCount();
   if (n == 0) return arap::makeError("GPU local step: the mesh has no vertices");
   const auto& limits = context.properties().limits;
@@ -525,7 +471,8 @@ arap::Result<std::unique_ptr<GpuLocalStep::Impl>> makeImpl(std::unique_ptr<gpu::
                            std::to_string(limits.maxTexelBufferElements));
   if (gpu::groupCount(n, sh::kLocalGroupSize) > limits.maxComputeWorkGroupCount[0])
     return arap::makeError("GPU local step: too many vertices for one dispatch");
-  auto impl = std::make_unique<GpuLocalStep::Impl>(std::move(owned), context, model);
+  assert(!mesh || (mesh->vertexCount() == n && &mesh->context() == &context));
+  auto impl = std::make_unique<GpuLocalStep::Impl>(std::move(owned), context, model, mesh);
   impl->vertexCount = n;
   const arap::Positions& rest = model.rest.positions;
   impl->origin = 0.5 * (rest.colwise().minCoeff() + rest.colwise().maxCoeff()).transpose();
@@ -541,8 +488,9 @@ arap::Result<std::unique_ptr<GpuLocalStep::Impl>> makeImpl(std::unique_ptr<gpu::
 }  // namespace
 
 arap::Result<std::unique_ptr<GpuLocalStep>> GpuLocalStep::create(const gpu::Context& context,
-                                                                 const arap::ArapModel& model) {
-  auto impl = makeImpl(nullptr, context, model);
+                                                                 const arap::ArapModel& model,
+                                                                 const gpu::DeviceMesh* mesh) {
+  auto impl = makeImpl(nullptr, context, model, mesh);
   if (!impl) return impl.error();
   return std::unique_ptr<GpuLocalStep>(new GpuLocalStep(std::move(impl.value())));
 }
@@ -551,7 +499,7 @@ arap::Result<std::unique_ptr<GpuLocalStep>> GpuLocalStep::create(
     std::unique_ptr<gpu::Context> context, const arap::ArapModel& model) {
   assert(context);
   const gpu::Context& ref = *context;
-  auto impl = makeImpl(std::move(context), ref, model);
+  auto impl = makeImpl(std::move(context), ref, model, nullptr);
   if (!impl) return impl.error();
   return std::unique_ptr<GpuLocalStep>(new GpuLocalStep(std::move(impl.value())));
 }
@@ -567,7 +515,7 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
   const auto start = std::chrono::steady_clock::now();
   GpuLocalStepTimings t;
 
-  toDevice(current, m.origin, m.positionsTarget());
+  gpu::toDeviceFloats(current, m.origin, m.positionsTarget(), 4);
   t.convertInMs = msSince(start);
 
   m.submitAndWait(m.commands[2 * m.parity + (out.energy ? 1 : 0)]);
@@ -608,24 +556,6 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
   m.timings = t;
 }
 
-void GpuLocalStep::setPositions(const arap::Positions& positions) {
-  Impl& m = *impl_;
-  assert(static_cast<std::size_t>(positions.rows()) == m.vertexCount);
-  void* target =
-      m.drawStaging ? m.drawStaging->mapped() : m.buffer(sh::kBindDrawPositions).mapped();
-  toFloat({positions.data(), m.vertexCount * 3}, static_cast<float*>(target));
-  m.submitAndWait(m.commands[4]);
-}
-
-const gpu::Buffer& GpuLocalStep::positionsBuffer() const {
-  return impl_->buffer(sh::kBindDrawPositions);
-}
-const gpu::Buffer& GpuLocalStep::normalsBuffer() const {
-  return impl_->buffer(sh::kBindNormals);
-}
-const gpu::Buffer& GpuLocalStep::trianglesBuffer() const {
-  return impl_->buffer(sh::kBindTriangles);
-}
 const GpuLocalStepTimings& GpuLocalStep::lastTimings() const {
   return impl_->timings;
 }

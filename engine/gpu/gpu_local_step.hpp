@@ -1,12 +1,15 @@
 #pragma once
 // The ARAP local step in compute shaders: per-vertex covariance and closest rotation, then the
 // right-hand side of the global step (and the per-vertex energy when asked). Topology, weights
-// and rest positions are uploaded once; each fit() uploads the current positions as floats,
-// runs two dispatches and reads back b (and R, E) as doubles.
+// and rest data are uploaded once; each fit() uploads the current positions as floats, runs the
+// rotation and right-hand-side passes and reads back b (and R, E) as doubles. The rotations stay
+// on the device between fits: each fit starts from the last one's (and sr_arap reads them).
 //
-// The positions buffer is the one the editor draws: after fit() it holds the positions that
-// were fitted; setPositions() replaces them (e.g. with the solver's result) and recomputes the
-// normals. Neither may run while a frame that reads these buffers is still in flight.
+// Threads: fit() may run on a worker thread while another thread renders on the same context.
+// It submits under the context's queue mutex, waits on its own fence, and touches only its own
+// buffers: it reads the borrowed DeviceMesh's triangles and face lists (never written after
+// creation) and never its positions, which the caller publishes (DeviceMesh::publish) from the
+// thread that renders. One thread at a time may call fit() on one step.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -18,8 +21,8 @@
 namespace engine {
 
 namespace gpu {
-class Buffer;
 class Context;
+class DeviceMesh;
 }  // namespace gpu
 
 struct GpuLocalStepOptions {
@@ -43,9 +46,12 @@ struct GpuLocalStepTimings {
 
 class GpuLocalStep final : public arap::LocalStep {
  public:
-  /// On a context shared with the renderer. `context` and `model` must outlive the step.
+  /// On a context shared with the renderer, reading the triangles and face lists of `mesh`
+  /// (made from model.rest and model.topology on the same context) or, when null, of a device
+  /// mesh of its own. `context`, `model` and `mesh` must outlive the step.
   static arap::Result<std::unique_ptr<GpuLocalStep>> create(const gpu::Context& context,
-                                                            const arap::ArapModel& model);
+                                                            const arap::ArapModel& model,
+                                                            const gpu::DeviceMesh* mesh = nullptr);
   /// Owning its context. `model` must outlive the step.
   static arap::Result<std::unique_ptr<GpuLocalStep>> create(std::unique_ptr<gpu::Context> context,
                                                             const arap::ArapModel& model);
@@ -57,17 +63,6 @@ class GpuLocalStep final : public arap::LocalStep {
   std::string name() const override;
   /// `current` is #V by 3. Writes out.rhs, out.rotations and out.energy where set.
   void fit(const arap::Positions& current, const arap::FitRequest& out) override;
-
-  /// Uploads `positions` (#V by 3) into the positions buffer and recomputes the normals; returns
-  /// once both are done.
-  void setPositions(const arap::Positions& positions);
-
-  /// #V × 3 floats, usable as a vertex buffer and a storage buffer.
-  const gpu::Buffer& positionsBuffer() const;
-  /// #V × 3 floats of unit normals (from the last setPositions()), vertex + storage usage.
-  const gpu::Buffer& normalsBuffer() const;
-  /// #F × 3 uint32 corner indices, usable as an index buffer.
-  const gpu::Buffer& trianglesBuffer() const;
 
   const GpuLocalStepTimings& lastTimings() const;
   const gpu::Context& context() const;

@@ -10,6 +10,7 @@
 
 #include "engine/gpu/buffer.hpp"
 #include "engine/gpu/context.hpp"
+#include "engine/gpu/device_mesh.hpp"
 #include "engine/gpu/timestamps.hpp"
 #include "engine/render/image.hpp"
 #include "engine/render/render_mesh.hpp"
@@ -85,7 +86,8 @@ struct Renderer::Impl {
 };
 
 struct RenderMesh::Impl {
-  Impl(const Renderer& renderer, const arap::Mesh& rest);  // render_mesh.cpp
+  // render_mesh.cpp; `borrowed` null: a device mesh of its own.
+  Impl(const Renderer& renderer, const arap::Mesh& rest, gpu::DeviceMesh* borrowed);
 
   /// The normals shader's descriptor set reading `positions` (made once per buffer).
   vk::DescriptorSet normalsSet(vk::Buffer positions);
@@ -101,15 +103,14 @@ struct RenderMesh::Impl {
   bool inward = false;
   Bounds restBounds;
 
-  gpu::Buffer triangles;      // #F × 3 uint32: index buffer and normals input
-  gpu::Buffer faceOffsets;    // #V + 1 uint32
-  gpu::Buffer faces;          // Σ valence uint32
-  gpu::Buffer positions;      // #V × 3 float, the CPU path's
-  gpu::Buffer normals;        // #V × 3 float, written by the normals shader
-  gpu::Buffer flags;          // #V uint32
-  gpu::Buffer restPositions;  // #V × 3 float
-  gpu::Buffer edges;          // #E × 2 uint32, the rest pose's wireframe
-  vk::Buffer drawPositions;   // the buffer drawn: positions, or the caller's
+  std::unique_ptr<gpu::DeviceMesh> ownedMesh;  // null when the device mesh is borrowed
+  gpu::DeviceMesh& mesh;                       // positions, triangles, face lists and normals
+  const gpu::Buffer& triangles;  // mesh's #F × 3 uint32: index buffer and normals input
+  const gpu::Buffer& normals;    // mesh's #V × 3 float, written by the normals shader
+  gpu::Buffer flags;             // #V uint32
+  gpu::Buffer restPositions;     // #V × 3 float
+  gpu::Buffer edges;             // #E × 2 uint32, the rest pose's wireframe
+  vk::Buffer drawPositions;      // the buffer drawn: the mesh's positions, or the caller's
 
   // The sets are freed before their pool.
   vk::raii::DescriptorPool pool = nullptr;

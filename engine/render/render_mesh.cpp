@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "arap/topology.hpp"
+#include "engine/gpu/device_mesh.hpp"
 #include "engine/render/render_internal.hpp"
 #include "render_shared.h"
 
@@ -34,54 +36,34 @@ gpu::Buffer makeFilled(const gpu::Context& context, const std::vector<T>& data,
   return buffer;
 }
 
-std::vector<float> toFloats(const arap::Positions& p) {
+std::vector<float> toFloats(const arap::Positions& p, const Eigen::Vector3d& origin) {
   std::vector<float> out(std::size_t(p.rows()) * 3);
-  for (Eigen::Index i = 0; i < p.rows(); ++i)
-    for (int k = 0; k < 3; ++k) out[std::size_t(i) * 3 + k] = float(p(i, k));
+  gpu::toDeviceFloats(p, origin, out.data());
   return out;
 }
 
 }  // namespace
 
-RenderMesh::Impl::Impl(const Renderer& r, const arap::Mesh& rest)
+RenderMesh::Impl::Impl(const Renderer& r, const arap::Mesh& rest, gpu::DeviceMesh* borrowed)
     : context(r.context()),
       renderer(r.impl()),
       vertexCount(std::uint32_t(rest.vertexCount())),
       triangleCount(std::uint32_t(rest.faceCount())),
       restBounds(boundsOf(rest.positions)),
-      triangles(makeFilled(
-          context,
-          std::vector<std::uint32_t>(rest.triangles.data(),
-                                     rest.triangles.data() + rest.triangles.size()),
-          BufferUsage::eIndexBuffer | BufferUsage::eStorageBuffer, gpu::MemoryIntent::DeviceLocal)),
-      faceOffsets(context, 4 * (vertexCount + 1), BufferUsage::eStorageBuffer,
-                  gpu::MemoryIntent::DeviceLocal),
-      faces(context, 4 * std::max<vk::DeviceSize>(3 * triangleCount, 1),
-            BufferUsage::eStorageBuffer, gpu::MemoryIntent::DeviceLocal),
-      positions(makeFilled(context, toFloats(rest.positions),
-                           BufferUsage::eVertexBuffer | BufferUsage::eStorageBuffer,
-                           gpu::MemoryIntent::Upload)),
-      normals(context, std::max<vk::DeviceSize>(12 * vertexCount, 4),
-              BufferUsage::eVertexBuffer | BufferUsage::eStorageBuffer,
-              gpu::MemoryIntent::DeviceLocal),
+      ownedMesh(borrowed
+                    ? nullptr
+                    : std::make_unique<gpu::DeviceMesh>(
+                          context, rest, arap::buildTopology(rest.vertexCount(), rest.triangles))),
+      mesh(borrowed ? *borrowed : *ownedMesh),
+      triangles(mesh.triangles()),
+      normals(mesh.normals()),
       flags(makeFilled(context, std::vector<std::uint32_t>(vertexCount, shader::kFlagFree),
                        BufferUsage::eVertexBuffer, gpu::MemoryIntent::Upload)),
-      restPositions(makeFilled(context, toFloats(rest.positions), BufferUsage::eVertexBuffer,
-                               gpu::MemoryIntent::DeviceLocal)),
+      restPositions(makeFilled(context, toFloats(rest.positions, mesh.origin()),
+                               BufferUsage::eVertexBuffer, gpu::MemoryIntent::DeviceLocal)),
       edges(context, 4, BufferUsage::eIndexBuffer, gpu::MemoryIntent::DeviceLocal),
-      drawPositions(positions.handle()) {
-  // Vertex → incident faces, CSR.
-  std::vector<std::uint32_t> offsets(vertexCount + 1, 0);
-  for (Eigen::Index f = 0; f < rest.triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k) ++offsets[rest.triangles(f, k) + 1];
-  for (std::uint32_t v = 0; v < vertexCount; ++v) offsets[v + 1] += offsets[v];
-  std::vector<std::uint32_t> incident(offsets.back());
-  std::vector<std::uint32_t> cursor(offsets.begin(), offsets.end() - 1);
-  for (Eigen::Index f = 0; f < rest.triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k) incident[cursor[rest.triangles(f, k)]++] = std::uint32_t(f);
-  faceOffsets.upload(context, std::span<const std::uint32_t>(offsets));
-  if (!incident.empty()) faces.upload(context, std::span<const std::uint32_t>(incident));
-
+      drawPositions(mesh.positions().handle()) {
+  assert(mesh.vertexCount() == vertexCount && mesh.triangleCount() == triangleCount);
   // Unique undirected edges for the wireframe.
   std::vector<std::uint64_t> keys;
   keys.reserve(std::size_t(triangleCount) * 3);
@@ -136,8 +118,8 @@ vk::DescriptorSet RenderMesh::Impl::normalsSet(vk::Buffer source) {
   vk::raii::DescriptorSet set = std::move(allocated[0]);
   const std::array infos{vk::DescriptorBufferInfo(source, 0, 12 * vk::DeviceSize(vertexCount)),
                          vk::DescriptorBufferInfo(triangles.handle(), 0, VK_WHOLE_SIZE),
-                         vk::DescriptorBufferInfo(faceOffsets.handle(), 0, VK_WHOLE_SIZE),
-                         vk::DescriptorBufferInfo(faces.handle(), 0, VK_WHOLE_SIZE),
+                         vk::DescriptorBufferInfo(mesh.faceOffsets().handle(), 0, VK_WHOLE_SIZE),
+                         vk::DescriptorBufferInfo(mesh.faceIds().handle(), 0, VK_WHOLE_SIZE),
                          vk::DescriptorBufferInfo(normals.handle(), 0, VK_WHOLE_SIZE)};
   std::array<vk::WriteDescriptorSet, 5> writes;
   for (std::uint32_t i = 0; i < 5; ++i)
@@ -150,19 +132,25 @@ vk::DescriptorSet RenderMesh::Impl::normalsSet(vk::Buffer source) {
 }
 
 RenderMesh::RenderMesh(const Renderer& renderer, const arap::Mesh& rest)
-    : impl_(std::make_unique<Impl>(renderer, rest)) {}
+    : impl_(std::make_unique<Impl>(renderer, rest, nullptr)) {}
+
+RenderMesh::RenderMesh(const Renderer& renderer, const arap::Mesh& rest, gpu::DeviceMesh& mesh)
+    : impl_(std::make_unique<Impl>(renderer, rest, &mesh)) {}
 
 RenderMesh::~RenderMesh() = default;
 
 void RenderMesh::setPositions(const arap::Positions& positions) {
   assert(std::uint32_t(positions.rows()) == impl_->vertexCount);
-  const std::vector<float> data = toFloats(positions);
-  impl_->positions.upload(impl_->context, std::span<const float>(data));
-  impl_->drawPositions = impl_->positions.handle();
+  impl_->mesh.publish(positions);
+  impl_->drawPositions = impl_->mesh.positions().handle();
 }
 
 void RenderMesh::usePositionsBuffer(vk::Buffer buffer) {
-  impl_->drawPositions = buffer ? buffer : impl_->positions.handle();
+  impl_->drawPositions = buffer ? buffer : impl_->mesh.positions().handle();
+}
+
+gpu::DeviceMesh& RenderMesh::deviceMesh() const {
+  return impl_->mesh;
 }
 
 void RenderMesh::setFlags(std::span<const VertexFlag> flags) {

@@ -1,7 +1,7 @@
 #pragma once
-// The GPU side of one mesh as the renderer draws it: triangles, the vertex → face lists the
-// normals shader walks, per-vertex flags, normals, the rest pose and its edges (wireframe), and
-// its own positions buffer for the CPU path.
+// One mesh as the renderer draws it: a gpu::DeviceMesh (positions, triangles, face lists and
+// normals; borrowed from the caller, or its own), and what only drawing needs: per-vertex flags
+// and the rest pose with its edges (wireframe).
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -10,6 +10,10 @@
 
 #include "arap/mesh.hpp"
 #include "engine/render/camera.hpp"
+
+namespace engine::gpu {
+class DeviceMesh;
+}
 
 namespace engine::render {
 
@@ -20,20 +24,23 @@ enum class VertexFlag : std::uint32_t { Free = 0, Fixed = 1, Handle = 2, Region 
 
 class RenderMesh {
  public:
-  /// Uploads the topology and the rest pose; the positions start at the rest pose and every
-  /// flag at kFlagFree. The mesh must be valid (indices in range).
+  /// With a device mesh of its own, made from `rest`: the positions start at the rest pose and
+  /// every flag at kFlagFree. The mesh must be valid (indices in range).
   RenderMesh(const Renderer& renderer, const arap::Mesh& rest);
+  /// Drawing `mesh` (made from `rest` on the renderer's context), which must outlive this.
+  RenderMesh(const Renderer& renderer, const arap::Mesh& rest, gpu::DeviceMesh& mesh);
   ~RenderMesh();
   RenderMesh(const RenderMesh&) = delete;
   RenderMesh& operator=(const RenderMesh&) = delete;
 
-  /// CPU path: converts #V by 3 doubles to floats into the mesh's own positions buffer and
-  /// draws from it. Host writes: no frame that reads the buffer may be in flight.
+  /// Publishes #V by 3 positions into the device mesh (gpu::DeviceMesh::publish, whose rules
+  /// apply: no frame that reads them may be in flight) and draws them.
   void setPositions(const arap::Positions& positions);
-  /// GPU path: draws from `buffer` (#V × 3 floats, tightly packed, with vertex-buffer and
-  /// storage-buffer usage; e.g. the GPU local step's positions) without copying. A null handle
-  /// goes back to the mesh's own buffer.
+  /// Draws from `buffer` instead (#V × 3 floats, tightly packed, with vertex-buffer and
+  /// storage-buffer usage) without copying. A null handle goes back to the device mesh's.
   void usePositionsBuffer(vk::Buffer buffer);
+  /// The device mesh drawn (e.g. for a GPU local step to borrow).
+  gpu::DeviceMesh& deviceMesh() const;
   /// #V flags; drawn as clay (free), blue (fixed), orange (handle), green (region).
   void setFlags(std::span<const VertexFlag> flags);
 

@@ -165,7 +165,6 @@ arap::Result<void> EditorApp::createWindowAndDevice() {
 arap::Result<void> EditorApp::makeSolver(const std::string& backend) {
   solver_.reset();
   gpuStep_ = nullptr;
-  if (renderMesh_) renderMesh_->usePositionsBuffer({});
   local_.reset();
   if (backend == "gpu" || backend == "auto") {
     auto gpu = GpuLocalStep::create(*context_, *model_);
@@ -181,8 +180,6 @@ arap::Result<void> EditorApp::makeSolver(const std::string& backend) {
   }
   if (!local_) local_ = arap::makeCpuLocalStep(*model_);
   solver_ = std::make_unique<SolverDriver>(*model_, *local_);
-  if (gpuStep_ && renderMesh_)
-    renderMesh_->usePositionsBuffer(gpuStep_->positionsBuffer().handle());
   poseDirty_ = true;
   return {};
 }

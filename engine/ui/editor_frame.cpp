@@ -172,11 +172,9 @@ bool EditorApp::frame() {
   const auto upload = Clock::now();
   if (flagsDirty_) updateFlags();
   if (poseDirty_) {
-    // The GPU step's buffer already holds the last fitted positions after an iteration.
-    if (gpuStep_ && step.iterations == 0)
-      gpuStep_->setPositions(solver_->positions());
-    else if (!gpuStep_)
-      renderMesh_->setPositions(solver_->positions());
+    // Published from the CPU pose on this thread whichever step runs: the GPU step never
+    // writes the positions drawn.
+    renderMesh_->setPositions(solver_->positions());
     poseDirty_ = false;
   }
   sample.uploadMs = msSince(upload);

@@ -14,6 +14,7 @@
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 #include "engine/gpu/buffer.hpp"
+#include "engine/gpu/device_mesh.hpp"
 #include "gpu/gpu_test_support.hpp"
 
 namespace {
@@ -489,7 +490,10 @@ TEST_F(GpuLocalStepTest, SrArapDeformationsMatchTheCpu) {
     auto cpu = arap::makeCpuLocalStep(model);
     auto gpu = makeStep(model);
     ASSERT_TRUE(gpu);
-    arap::Deformer onCpu(model, *cpu), onGpu(model, *gpu);
+    // Plain iterations: an accelerated step taken on one side and refused on the other (their
+    // energies differ in float) would part the two histories; this compares the local steps.
+    const arap::DeformerOptions plain{.acceleration = arap::Acceleration::None};
+    arap::Deformer onCpu(model, *cpu, plain), onGpu(model, *gpu, plain);
     ASSERT_TRUE(onCpu.setConstraints(spokes.scenario.constraints).ok());
     onGpu.setSystem(onCpu.system(), spokes.scenario.constraints);
     const int iterations = std::min(spokes.scenario.iterations, 50);
@@ -506,35 +510,29 @@ TEST_F(GpuLocalStepTest, SrArapDeformationsMatchTheCpu) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The buffers the renderer draws, and the rest of the interface.
+// The device mesh it borrows, and the rest of the interface.
 
-TEST_F(GpuLocalStepTest, PositionsNormalsAndTrianglesBuffers) {
-  auto model = arap::buildModel(grid(4, 1.0, 0.0, false), WeightType::Uniform, EnergyType::Spokes);
-  auto step = makeStep(model);
-  ASSERT_TRUE(step);
-  const Eigen::Matrix3d turn =
-      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0, 1, 1).normalized()).toRotationMatrix();
-  Positions moved = rigidlyMoved(model.rest.positions, turn, 0.0);
-  step->setPositions(moved);
-  const std::size_t n = model.rest.vertexCount();
-  std::vector<float> positions(3 * n), normals(3 * n);
-  step->positionsBuffer().download(context(), positions.data(), positions.size() * 4);
-  step->normalsBuffer().download(context(), normals.data(), normals.size() * 4);
-  const Eigen::Vector3d expected = turn * Eigen::Vector3d::UnitZ();  // counter-clockwise grid
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int c = 0; c < 3; ++c) {
-      EXPECT_NEAR(positions[3 * i + c], moved(i, c), 1e-6);
-      EXPECT_NEAR(normals[3 * i + c], expected[c], 1e-5);
-    }
-  }
-  std::vector<std::uint32_t> triangles(model.rest.faceCount() * 3);
-  step->trianglesBuffer().download(context(), triangles.data(), triangles.size() * 4);
-  EXPECT_TRUE(std::equal(triangles.begin(), triangles.end(), model.rest.triangles.data()));
-  // fit() works on its own copy: the drawn positions stay what was published.
-  Positions rhs;
-  step->fit(model.rest.positions, {&rhs});
-  step->positionsBuffer().download(context(), positions.data(), positions.size() * 4);
-  EXPECT_NEAR(positions[3], moved(1, 0), 1e-6);
+TEST_F(GpuLocalStepTest, ReadsABorrowedDeviceMeshAndNeverWritesItsPositions) {
+  auto model = arap::buildModel(grid(6, 1.0, 0.05, false), WeightType::CotanClamped,
+                                EnergyType::SpokesAndRims);
+  engine::gpu::DeviceMesh mesh(context(), model.rest, model.topology);
+  auto borrowing = engine::GpuLocalStep::create(context(), model, &mesh);
+  ASSERT_TRUE(borrowing.ok()) << borrowing.error().message;
+  auto owning = makeStep(model);
+  ASSERT_TRUE(owning);
+  const Positions pose = twisted(model.rest.positions);
+  mesh.publish(model.rest.positions);
+  Positions rhsA, rhsB;
+  double energyA = 0, energyB = 0;
+  borrowing.value()->fit(pose, {&rhsA, nullptr, &energyA});
+  owning->fit(pose, {&rhsB, nullptr, &energyB});
+  EXPECT_EQ(rhsA, rhsB);
+  EXPECT_EQ(energyA, energyB);
+  // The fit works on its own copy of the positions: the published ones stay.
+  std::vector<float> drawn(3 * model.rest.vertexCount());
+  mesh.positions().download(context(), drawn.data(), drawn.size() * 4);
+  for (std::size_t i = 0; i < model.rest.vertexCount(); ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(drawn[3 * i + c], float(model.rest.positions(i, c)));
 }
 
 TEST_F(GpuLocalStepTest, ReportsTimingsAndOnlyWhatIsAsked) {
