@@ -165,7 +165,6 @@ void Session::run() {
             auto built = System::build(model_, mask, options.solver, ordering_);
             {
               std::lock_guard lock(mutex_);
-              ++builds_;
               // Overtaken by a change of the constrained set while building: drop it, keeping
               // the pose that came with this change for the next round.
               if (pending_->constraints && !stop_ &&
@@ -179,6 +178,8 @@ void Session::run() {
               error = built.error().message;
             } else {
               system = std::move(built.value());
+              std::lock_guard lock(mutex_);
+              ++builds_;
             }
           }
           if (system) {

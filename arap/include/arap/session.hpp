@@ -71,7 +71,8 @@ class Session {
   SessionSnapshot wait(std::optional<std::chrono::milliseconds> timeout = std::nullopt) const;
   /// Every iteration's figures since the last change (for reports).
   std::vector<IterationStats> history() const;
-  /// The number of systems the worker has built (not counting those handed in).
+  /// The number of systems the worker has built and installed (not counting those handed in,
+  /// nor builds dropped because a later change overtook them).
   int builds() const;
 
  private:
