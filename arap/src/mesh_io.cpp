@@ -1,20 +1,13 @@
 // Choosing a reader by extension, STL through assimp, and writing OBJ / PLY atomically.
 #include "arap/mesh_io.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <bit>
 #include <cctype>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -32,36 +25,6 @@ std::string lowerExtension(const std::filesystem::path& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
-}
-
-std::string systemReason() {
-  return std::strerror(errno);
-}
-
-Result<std::string> readWholeFile(const std::string& file) {
-  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return makeError(file + ": cannot open (" + systemReason() + ")");
-  struct stat info {};
-  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
-    ::close(fd);
-    return makeError(file + ": not a regular file");
-  }
-  std::string bytes(static_cast<std::size_t>(info.st_size), '\0');
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t got = ::read(fd, bytes.data() + done, bytes.size() - done);
-    if (got < 0 && errno == EINTR) continue;
-    if (got < 0) {
-      const std::string reason = systemReason();
-      ::close(fd);
-      return makeError(file + ": cannot read (" + reason + ")");
-    }
-    if (got == 0) break;  // the file shrank while being read
-    done += static_cast<std::size_t>(got);
-  }
-  ::close(fd);
-  bytes.resize(done);
-  return bytes;
 }
 
 void appendNumber(std::string& out, double value) {
@@ -134,14 +97,19 @@ Result<void> checkWritable(const std::string& file, const Mesh& mesh) {
   return {};
 }
 
-bool writeAll(int fd, std::string_view contents) {
-  while (!contents.empty()) {
-    const ssize_t put = ::write(fd, contents.data(), contents.size());
-    if (put < 0 && errno == EINTR) continue;
-    if (put <= 0) return false;
-    contents.remove_prefix(static_cast<std::size_t>(put));
+// assimp's reason without what only makes sense inside assimp: reading from memory, it names
+// the data after a placeholder file ("$$$___magic___$$$.stl").
+std::string assimpReason(std::string reason) {
+  reason = reason.substr(0, reason.find('\n'));
+  for (std::string_view noise :
+       {" for $$$___magic___$$$.stl", "$$$___magic___$$$.stl", "STL: ", "STL:"}) {
+    for (auto pos = reason.find(noise); pos != std::string::npos; pos = reason.find(noise))
+      reason.erase(pos, noise.size());
   }
-  return true;
+  while (!reason.empty() && (reason.back() == '.' || reason.back() == ' ')) reason.pop_back();
+  constexpr std::size_t kMaxShown = 120;
+  if (reason.size() > kMaxShown) reason = reason.substr(0, kMaxShown) + "...";
+  return reason.empty() ? "unknown reason" : reason;
 }
 
 }  // namespace
@@ -149,11 +117,14 @@ bool writeAll(int fd, std::string_view contents) {
 namespace detail {
 
 Result<Mesh> readStl(const std::string& file, std::string_view bytes) {
+  if (bytes.empty()) return makeError(file + ": empty file");
   Assimp::Importer importer;
   // No post-processing: JoinIdenticalVertices also compares the per-facet normals (so it would
   // not weld a smooth surface) and uses a tolerance; the weld below is by exact position.
   const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0, "stl");
-  if (!scene) return makeError(file + ": " + importer.GetErrorString());
+  if (!scene)
+    return makeError(file + ": not a readable STL file (" +
+                     assimpReason(importer.GetErrorString()) + ")");
 
   struct KeyHash {
     std::size_t operator()(const std::array<std::uint32_t, 3>& key) const {
@@ -195,68 +166,45 @@ Result<Mesh> readStl(const std::string& file, std::string_view bytes) {
 
 }  // namespace detail
 
+Result<Mesh> readMeshFromMemory(const std::string& name, std::string_view bytes) {
+  const std::string ext = lowerExtension(name);
+  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
+    return makeError(name + ": unknown mesh format (expected .obj, .ply, .off or .stl)");
+  // A UTF-8 byte-order mark would otherwise glue itself to the first keyword, and the first
+  // `v` line of an OBJ would be skipped as an unknown one. (Binary STL has no text to mark.)
+  constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
+  if (ext != ".stl" && bytes.starts_with(kByteOrderMark)) bytes.remove_prefix(3);
+  Result<Mesh> mesh = ext == ".obj"   ? detail::readObj(name, bytes)
+                      : ext == ".ply" ? detail::readPly(name, bytes)
+                      : ext == ".off" ? detail::readOff(name, bytes)
+                                      : detail::readStl(name, bytes);
+  if (mesh && mesh->faceCount() == 0) return makeError(name + ": no faces");
+  return mesh;
+}
+
 Result<Mesh> readMesh(const std::filesystem::path& path) {
   const std::string file = path.string();
   const std::string ext = lowerExtension(path);
   if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
     return makeError(file + ": unknown mesh format (expected .obj, .ply, .off or .stl)");
-  Result<std::string> bytes = readWholeFile(file);
+  Result<std::string> bytes = readRegularFile(path, kMaxMeshBytes);
   if (!bytes) return bytes.error();
-
-  Result<Mesh> mesh = ext == ".obj"   ? detail::readObj(file, *bytes)
-                      : ext == ".ply" ? detail::readPly(file, *bytes)
-                      : ext == ".off" ? detail::readOff(file, *bytes)
-                                      : detail::readStl(file, *bytes);
-  if (mesh && mesh->faceCount() == 0) return makeError(file + ": no faces");
-  return mesh;
+  return readMeshFromMemory(file, *bytes);
 }
 
-Result<void> writeMesh(const std::filesystem::path& path, const Mesh& mesh) {
+Result<std::string> formatMesh(const std::filesystem::path& path, const Mesh& mesh) {
   const std::string file = path.string();
   const std::string ext = lowerExtension(path);
   if (ext != ".obj" && ext != ".ply")
     return makeError(file + ": cannot write this format (expected .obj or .ply)");
-  if (Result<void> writable = checkWritable(file, mesh); !writable) return writable;
-  return writeFileAtomically(path, ext == ".obj" ? formatObj(mesh) : formatPly(mesh));
+  if (Result<void> writable = checkWritable(file, mesh); !writable) return writable.error();
+  return ext == ".obj" ? formatObj(mesh) : formatPly(mesh);
 }
 
-Result<void> writeFileAtomically(const std::filesystem::path& path, std::string_view contents) {
-  const std::string file = path.string();
-  if (!path.has_filename()) return makeError(file + ": not a file name");
-  // The temporary sits beside the destination because rename is atomic only within one file
-  // system; the leading dot keeps it out of casual listings while it exists.
-  static std::atomic<unsigned> counter{0};
-  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
-  std::filesystem::path temp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    std::string name = path.filename().string();
-    name.insert(0, 1, '.');
-    name.append(".tmp-").append(std::to_string(::getpid())).append("-");
-    name.append(std::to_string(counter++));
-    temp = folder / name;
-    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST)
-      return makeError(file + ": cannot write (" + systemReason() + ")");
-  }
-  if (fd < 0) return makeError(file + ": cannot create a temporary file beside it");
-
-  // fsync before rename: otherwise a crash can leave the new name pointing at empty data.
-  bool ok = writeAll(fd, contents) && ::fsync(fd) == 0;
-  std::string reason = ok ? "" : systemReason();
-  if (::close(fd) != 0 && ok) {
-    ok = false;
-    reason = systemReason();
-  }
-  if (ok && ::rename(temp.c_str(), path.c_str()) != 0) {
-    ok = false;
-    reason = systemReason();
-  }
-  if (!ok) {
-    ::unlink(temp.c_str());
-    return makeError(file + ": cannot write (" + reason + ")");
-  }
-  return {};
+Result<void> writeMesh(const std::filesystem::path& path, const Mesh& mesh) {
+  Result<std::string> text = formatMesh(path, mesh);
+  if (!text) return text.error();
+  return writeFileAtomically(path, *text);
 }
 
 }  // namespace arap

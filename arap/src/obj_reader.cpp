@@ -3,6 +3,7 @@
 // at the first bad one. That pass also keeps the coordinates: tinyobjloader's own number parser
 // does not round correctly, and a mesh written with round-trip digits must read back equal. The
 // faces then come from tinyobjloader, cross-checked against the first pass.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <istream>
@@ -130,7 +131,8 @@ class ObjScanner {
     if (index == 0)
       return fail(line,
                   std::string(kKindNames[kind]) + " index 0 is not valid (indices start at 1)");
-    if (index < 0 && -index > count)
+    // `index < -count`, not `-index > count`: negating LLONG_MIN overflows.
+    if (index < 0 && index < -count)
       return fail(line, std::string(kKindNames[kind]) + " index " + std::to_string(index) +
                             " out of range (" + std::to_string(count) + " so far)");
     // A positive index may point at an element defined further down; settled at the end.
@@ -183,6 +185,15 @@ Result<Mesh> readObj(const std::string& file, std::string_view text) {
   const ObjScan& scan = *scanned;
   if (scan.faceLines == 0) return makeError(file + ": no faces");
 
+  // Our scan splits tokens at \v and \f as well as at spaces and tabs; tinyobjloader does not,
+  // and would read such a line differently. It gets them as spaces.
+  std::string spaced;
+  if (text.find_first_of("\v\f") != std::string_view::npos) {
+    spaced.assign(text);
+    std::replace_if(
+        spaced.begin(), spaced.end(), [](char c) { return c == '\v' || c == '\f'; }, ' ');
+    text = spaced;
+  }
   MemoryBuffer buffer(text);
   std::istream stream(&buffer);
   tinyobj::attrib_t attrib;

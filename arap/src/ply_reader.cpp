@@ -17,6 +17,9 @@
 namespace arap::detail {
 namespace {
 
+// Properties per element; real files have a handful.
+constexpr std::size_t kMaxProperties = 64;
+
 enum class PlyType : std::uint8_t { int8, uint8, int16, uint16, int32, uint32, float32, float64 };
 enum class PlyFormat : std::uint8_t { ascii, binaryLittleEndian, binaryBigEndian };
 
@@ -114,7 +117,13 @@ Result<PlyHeader> readHeader(const std::string& file, std::string_view bytes) {
         return makeError(at(file, number, "unknown property type " + quoted(typeName)));
       property.name = std::string(nextToken(rest));
       if (property.name.empty()) return makeError(at(file, number, "property without a name"));
-      header.elements.back().properties.push_back(std::move(property));
+      PlyElement& element = header.elements.back();
+      if (element.properties.size() == kMaxProperties)
+        return makeError(at(file, number,
+                            "element " + quoted(element.name) + " has more than " +
+                                std::to_string(kMaxProperties) +
+                                " properties, the most supported"));
+      element.properties.push_back(std::move(property));
     } else if (keyword != "comment" && keyword != "obj_info" && !keyword.empty()) {
       return makeError(at(file, number, "unknown header line " + quoted(keyword)));
     }
@@ -196,7 +205,7 @@ class BinarySource {
   }
   bool endRow(std::string& /*problem*/) { return true; }
   std::string where(const std::string& element, std::size_t row, const std::string& what) const {
-    return file_ + ": element '" + element + "' row " + std::to_string(row) + ": " + what;
+    return file_ + ": element " + quoted(element) + " row " + std::to_string(row) + ": " + what;
   }
 
  private:
@@ -257,9 +266,10 @@ Result<Mesh> readBody(const PlyHeader& header, Source& source, const std::string
     const bool isVertex = &element == vertexElement;
     const bool isFace = element.name == "face";
     // Which property feeds which coordinate (-1: none), or which list holds the face indices.
-    int axisOf[64];
+    // readHeader allows no more than kMaxProperties.
+    int axisOf[kMaxProperties];
     unsigned axesFound = 0;  // one bit per axis
-    for (std::size_t p = 0; p < element.properties.size() && p < 64; ++p) {
+    for (std::size_t p = 0; p < element.properties.size() && p < kMaxProperties; ++p) {
       const std::string& name = element.properties[p].name;
       axisOf[p] = -1;
       if (isVertex && !element.properties[p].isList && name.size() == 1 && name[0] >= 'x' &&
@@ -273,8 +283,6 @@ Result<Mesh> readBody(const PlyHeader& header, Source& source, const std::string
       }
     }
     if (isVertex && axesFound != 7u) return makeError(file + ": vertex element lacks x, y or z");
-    if (element.properties.size() > 64)
-      return makeError(file + ": element '" + element.name + "' has too many properties");
 
     // An element without properties has no data (and a huge count would only spin).
     if (element.properties.empty()) continue;
@@ -282,7 +290,7 @@ Result<Mesh> readBody(const PlyHeader& header, Source& source, const std::string
     for (std::size_t row = 0; row < element.count; ++row) {
       double point[3] = {0, 0, 0};
       if (!source.beginRow())
-        return makeError(file + ": file ends inside element '" + element.name + "'");
+        return makeError(file + ": file ends inside element " + quoted(element.name));
       for (std::size_t p = 0; p < element.properties.size(); ++p) {
         const PlyProperty& property = element.properties[p];
         double value = 0;
@@ -333,6 +341,19 @@ Result<Mesh> readPly(const std::string& file, std::string_view bytes) {
   if (!header) return header.error();
   std::string_view body = bytes.substr(header->dataOffset);
   if (header->format == PlyFormat::ascii) {
+    // Each row of an ASCII body is one line. A count larger than the lines there are is a lie
+    // best named as such: read on, the rows of the next element would be taken for its own.
+    std::size_t lines = 0;
+    LineCursor cursor(body);
+    for (std::string_view line; cursor.next(line);) {
+      std::string_view probe = line;
+      if (!nextToken(probe).empty()) ++lines;
+    }
+    for (const PlyElement& element : header->elements)
+      if (!element.properties.empty() && element.count > lines)
+        return makeError(file + ": the header claims " + std::to_string(element.count) + " " +
+                         quoted(element.name) + " rows, but the data has only " +
+                         std::to_string(lines) + " lines");
     AsciiSource source(file, body, header->lines);
     return readBody(*header, source, file, body.size());
   }

@@ -1,11 +1,13 @@
 #include "arap/scenario.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <limits>
-#include <sstream>
+#include <optional>
+#include <system_error>
 
 #include <nlohmann/json.hpp>
+
+#include "arap/file_io.hpp"
 
 namespace arap {
 
@@ -17,6 +19,25 @@ using nlohmann::json;
 struct Bad {
   std::string message;
 };
+
+// Deeper than any scenario needs, shallow enough that nothing recursive can run out of stack.
+constexpr int kMaxDepth = 64;
+
+// A bad value as a message shows it: strings quoted and cut short, containers by their kind
+// (dumping one whole could be megabytes, and recursion as deep as its nesting).
+std::string describe(const json& j) {
+  constexpr std::size_t kMaxShown = 40;
+  if (j.is_string()) {
+    const auto& text = j.get_ref<const std::string&>();
+    // Cut short, the text may end inside a UTF-8 sequence: dump replaces it rather than throw.
+    const bool cut = text.size() > kMaxShown;
+    return json(text.substr(0, kMaxShown)).dump(-1, ' ', false, json::error_handler_t::replace) +
+           (cut ? "..." : "");
+  }
+  if (j.is_array()) return "an array";
+  if (j.is_object()) return "an object";
+  return j.dump();  // a number, true, false or null: short
+}
 
 double number(const json& j, const std::string& where) {
   if (!j.is_number()) throw Bad{where + " must be a number"};
@@ -68,9 +89,11 @@ Scenario parse(const json& doc) {
   if (!mesh || !mesh->is_string() || mesh->get<std::string>().empty())
     throw Bad{"mesh must be a non-empty string (path of the mesh file)"};
   s.mesh = mesh->get<std::string>();
+  if (s.mesh.find('\0') != std::string::npos) throw Bad{"mesh must not contain a NUL character"};
   if (auto* e = member(doc, "energy")) {
     auto type = e->is_string() ? parseEnergyType(e->get<std::string>()) : std::nullopt;
-    if (!type) throw Bad{"unknown energy " + e->dump() + " (spokes, spokes_and_rims or sr_arap)"};
+    if (!type)
+      throw Bad{"unknown energy " + describe(*e) + " (spokes, spokes_and_rims or sr_arap)"};
     s.energy = *type;
   }
   if (auto* a = member(doc, "sr_alpha")) {
@@ -79,7 +102,7 @@ Scenario parse(const json& doc) {
   }
   if (auto* w = member(doc, "weights")) {
     auto type = w->is_string() ? parseWeightType(w->get<std::string>()) : std::nullopt;
-    if (!type) throw Bad{"unknown weights " + w->dump() + " (cotan, cotan_clamped or uniform)"};
+    if (!type) throw Bad{"unknown weights " + describe(*w) + " (cotan, cotan_clamped or uniform)"};
     s.weights = *type;
   }
   if (auto* f = member(doc, "fixed")) s.constraints.fixed = indices(*f, "fixed");
@@ -100,7 +123,9 @@ Scenario parse(const json& doc) {
         const json* degrees = member(*r, "degrees");
         if (!axis || !degrees) throw Bad{at + ".rotate needs axis and degrees"};
         group.transform.axis = vec3(*axis, at + ".rotate.axis");
-        if (group.transform.axis.norm() == 0) throw Bad{at + ".rotate.axis is zero"};
+        // The largest component, not norm(): [1e-170, 0, 0] is a fine axis whose norm squared
+        // underflows to zero.
+        if (group.transform.axis.cwiseAbs().maxCoeff() == 0) throw Bad{at + ".rotate.axis is zero"};
         group.transform.degrees = number(*degrees, at + ".rotate.degrees");
         if (auto* pivot = member(*r, "pivot"))
           group.transform.pivot = vec3(*pivot, at + ".rotate.pivot");
@@ -121,11 +146,22 @@ Scenario parse(const json& doc) {
 Result<Scenario> parseScenario(std::string_view text, const std::string& source) {
   json doc;
   try {
-    doc = json::parse(text);
+    const json::parser_callback_t limitDepth = [](int depth, json::parse_event_t event, json&) {
+      if (depth >= kMaxDepth &&
+          (event == json::parse_event_t::object_start || event == json::parse_event_t::array_start))
+        throw Bad{"values nested deeper than " + std::to_string(kMaxDepth) + " levels"};
+      return true;
+    };
+    doc = json::parse(text, limitDepth);
+  } catch (const Bad& bad) {
+    return makeError(source + ": invalid JSON: " + bad.message);
   } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e999
     std::string what = e.what();
     // Drop nlohmann's "[json.exception.parse_error.101] " prefix; keep its line and column.
     if (auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+    // nlohmann quotes the whole token it was reading ("last read: '...'"), however long.
+    constexpr std::size_t kMaxShown = 160;
+    if (what.size() > kMaxShown) what = what.substr(0, kMaxShown) + "...";
     return makeError(source + ": invalid JSON: " + what);
   }
   try {
@@ -138,11 +174,9 @@ Result<Scenario> parseScenario(std::string_view text, const std::string& source)
 }
 
 Result<Scenario> loadScenario(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return makeError(path.string() + ": cannot open the scenario file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseScenario(ss.str(), path.string());
+  Result<std::string> text = readRegularFile(path, kMaxScenarioBytes);
+  if (!text) return text.error();
+  return parseScenario(*text, path.string());
 }
 
 std::string toJson(const Scenario& s) {
@@ -169,8 +203,26 @@ Result<std::filesystem::path> resolveMeshPath(const Scenario& scenario,
                                               const std::filesystem::path& scenarioPath,
                                               const std::filesystem::path& meshRoot) {
   const std::filesystem::path mesh(scenario.mesh);
+  // Something that exists but is no regular file (a folder, a FIFO, a device) is named as such:
+  // "not found" would be wrong, and opening a FIFO would block.
+  auto notAFile = [&](const std::filesystem::path& p) -> std::optional<Error> {
+    std::error_code ec;
+    const auto status = std::filesystem::status(p, ec);
+    if (ec || !std::filesystem::exists(status) || std::filesystem::is_regular_file(status))
+      return std::nullopt;
+    const char* kind = std::filesystem::is_directory(status)        ? "a folder"
+                       : std::filesystem::is_fifo(status)           ? "a named pipe (FIFO)"
+                       : std::filesystem::is_character_file(status) ? "a character device"
+                       : std::filesystem::is_block_file(status)     ? "a block device"
+                       : std::filesystem::is_socket(status)         ? "a socket"
+                                                                    : "something other than a file";
+    return makeError(scenarioPath.string() + ": mesh " + p.string() + " is " + kind +
+                     ", not a mesh file");
+  };
   if (mesh.is_absolute()) {
-    if (std::filesystem::exists(mesh)) return mesh;
+    if (auto bad = notAFile(mesh)) return *bad;
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(mesh, ec)) return mesh;
     return makeError(scenarioPath.string() + ": mesh " + mesh.string() + " does not exist");
   }
   std::vector<std::filesystem::path> bases;
@@ -179,11 +231,15 @@ Result<std::filesystem::path> resolveMeshPath(const Scenario& scenario,
   bases.push_back(folder.empty() ? std::filesystem::path(".") : folder);
   bases.push_back(bases.back() / "..");
   std::string tried;
+  std::optional<Error> notFile;
   for (const auto& base : bases) {
     const auto candidate = base / mesh;
-    if (std::filesystem::is_regular_file(candidate)) return candidate.lexically_normal();
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(candidate, ec)) return candidate.lexically_normal();
+    if (!notFile) notFile = notAFile(candidate);
     tried += (tried.empty() ? "" : ", ") + candidate.lexically_normal().string();
   }
+  if (notFile) return *notFile;
   return makeError(scenarioPath.string() + ": mesh " + scenario.mesh + " not found (tried " +
                    tried + ")");
 }

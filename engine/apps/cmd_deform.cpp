@@ -1,9 +1,9 @@
-// `arap deform SCENARIO.json`: deform in batch, write the mesh and a JSON
-// report.
+// `arap deform SCENARIO.json`: deform in batch, write the mesh and a JSON report.
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -29,33 +29,31 @@ struct DeformArgs {
   std::string trace;
 };
 
-bool writableMeshExtension(const std::filesystem::path &p) {
+bool writableMeshExtension(const std::filesystem::path& p) {
   auto ext = p.extension().string();
-  for (auto &c : ext)
-    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext == ".obj" || ext == ".ply";
 }
 
-std::string reportJson(const DeformResult &r) {
-  nlohmann::json doc = {
-      {"scenario", r.scenario.name},
-      {"mesh", r.meshPath.string()},
-      {"vertices", r.model->rest.vertexCount()},
-      {"faces", r.model->rest.faceCount()},
-      {"free_vertices", r.freeVertices},
-      {"energy_type", std::string(arap::toString(r.model->energyType))},
-      {"weights", std::string(arap::toString(r.model->weightType))},
-      {"backend", r.backend},
-      {"solver", r.solver},
-      {"factorize_ms", r.factorizeMs},
-      {"ordering", r.ordering},
-      {"accel", std::string(arap::toString(r.acceleration))},
-      {"accel_window", r.accelWindow},
-      {"tolerance", r.tolerance},
-      {"converged", r.converged},
-      {"iterations", nlohmann::json::array()},
-      {"energy", r.energy}};
-  for (const auto &it : r.iterations)
+std::string reportJson(const DeformResult& r) {
+  nlohmann::json doc = {{"scenario", r.scenario.name},
+                        {"mesh", r.meshPath.string()},
+                        {"vertices", r.model->rest.vertexCount()},
+                        {"faces", r.model->rest.faceCount()},
+                        {"free_vertices", r.freeVertices},
+                        {"energy_type", std::string(arap::toString(r.model->energyType))},
+                        {"weights", std::string(arap::toString(r.model->weightType))},
+                        {"backend", r.backend},
+                        {"solver", r.solver},
+                        {"factorize_ms", r.factorizeMs},
+                        {"ordering", r.ordering},
+                        {"accel", std::string(arap::toString(r.acceleration))},
+                        {"accel_window", r.accelWindow},
+                        {"tolerance", r.tolerance},
+                        {"converged", r.converged},
+                        {"iterations", nlohmann::json::array()},
+                        {"energy", r.energy}};
+  for (const auto& it : r.iterations)
     doc["iterations"].push_back({{"energy", it.energy},
                                  {"ms", it.ms},
                                  {"local_ms", it.localMs},
@@ -66,18 +64,15 @@ std::string reportJson(const DeformResult &r) {
   return doc.dump(2) + "\n";
 }
 
-int runDeform(const DeformArgs &args) {
+int runDeform(const DeformArgs& args) {
   if (!args.output.empty() && !writableMeshExtension(args.output))
-    return badInput("-o " + args.output +
-                    ": the output must end in .obj or .ply");
+    return badInput("-o " + args.output + ": the output must end in .obj or .ply");
   auto backend = parseBackend(args.backend);
-  if (!backend)
-    return badInput(backend.error().message);
+  if (!backend) return badInput(backend.error().message);
   if (args.tolerance < 0 || !std::isfinite(args.tolerance))
     return badInput("--tolerance must be a finite number ≥ 0");
   auto accel = arap::parseAcceleration(args.accel);
-  if (!accel)
-    return badInput("--accel must be none or anderson");
+  if (!accel) return badInput("--accel must be none or anderson");
 
   DeformOptions options;
   options.scenarioPath = args.scenario;
@@ -89,56 +84,54 @@ int runDeform(const DeformArgs &args) {
   options.backend = *backend;
   options.deviceName = args.device;
   auto result = deformScenario(options);
-  if (!result)
-    return badInput(result.error().message);
+  if (!result) return badInput(result.error().message);
 
+  // A result that is not finite is bad input (targets or a mesh too far out for doubles), named
+  // as such rather than left to fail as an unwritable output.
+  if (auto targets = result->scenario.constraints.validateTargets(result->model->rest.positions);
+      !targets)
+    return badInput(args.scenario + ": " + targets.error().message);
+  if (!result->deformed.allFinite() || !std::isfinite(result->energy))
+    return badInput(args.scenario +
+                    ": the deformation did not stay finite (coordinates or targets too large "
+                    "for double precision)");
+
+  // The mesh and the report are written together or not at all.
+  std::vector<arap::OutputFile> outputs;
   if (!args.output.empty()) {
-    arap::Mesh out{result->deformed, result->model->rest.triangles};
-    if (auto w = arap::writeMesh(args.output, out); !w)
-      return badInput(w.error().message);
+    auto text = arap::formatMesh(args.output, {result->deformed, result->model->rest.triangles});
+    if (!text) return badInput(text.error().message);
+    outputs.push_back({args.output, std::move(*text)});
   }
-  if (!args.report.empty())
-    if (auto w = arap::writeFileAtomically(args.report, reportJson(*result));
-        !w)
-      return badInput(w.error().message);
-  std::fprintf(
-      stderr,
-      "%s: %zu vertices (%zu free), %zu iterations, energy %.9g, %s, %s\n",
-      result->scenario.name.c_str(), result->model->rest.vertexCount(),
-      result->freeVertices, result->iterations.size(), result->energy,
-      result->backend.c_str(), result->solver.c_str());
+  if (!args.report.empty()) outputs.push_back({args.report, reportJson(*result)});
+  if (auto w = arap::writeFilesAtomically(outputs); !w) return badInput(w.error().message);
+  std::fprintf(stderr, "%s: %zu vertices (%zu free), %zu iterations, energy %.9g, %s, %s\n",
+               printable(result->scenario.name).c_str(), result->model->rest.vertexCount(),
+               result->freeVertices, result->iterations.size(), result->energy,
+               result->backend.c_str(), result->solver.c_str());
   return 0;
 }
 
-} // namespace
+}  // namespace
 
-void registerDeform(CLI::App &app, CommandRunner &runner) {
+void registerDeform(CLI::App& app, CommandRunner& runner) {
   auto args = std::make_shared<DeformArgs>();
-  CLI::App *cmd =
-      app.add_subcommand("deform", "Deform a mesh as a scenario file says");
-  cmd->add_option("scenario", args->scenario, "scenario file (JSON)")
-      ->required();
-  cmd->add_option(
-         "--iterations", args->iterations,
-         "at most this many local/global iterations (default: until converged)")
+  CLI::App* cmd = app.add_subcommand("deform", "Deform a mesh as a scenario file says");
+  cmd->add_option("scenario", args->scenario, "scenario file (JSON)")->required();
+  cmd->add_option("--iterations", args->iterations,
+                  "at most this many local/global iterations (default: until converged)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option(
-      "--tolerance", args->tolerance,
-      "converged when the estimated RMS distance to the solution is under this "
-      "fraction of the bounding-box diagonal (default 1e-8; 0: run every "
-      "iteration)");
-  cmd->add_option("--accel", args->accel,
-                  "acceleration: anderson (default) or none");
-  cmd->add_option("--accel-window", args->accelWindow,
-                  "Anderson's history length (default 5)")
+  cmd->add_option("--tolerance", args->tolerance,
+                  "converged when the estimated RMS distance to the solution is under this "
+                  "fraction of the bounding-box diagonal (default 1e-8; 0: run every iteration)");
+  cmd->add_option("--accel", args->accel, "acceleration: anderson (default) or none");
+  cmd->add_option("--accel-window", args->accelWindow, "Anderson's history length (default 5)")
       ->check(CLI::Range(1, 50));
   cmd->add_option("--backend", args->backend, kBackendHelp);
   cmd->add_option("--device", args->device, "Vulkan device name (substring)");
-  cmd->add_option("--mesh-root", args->meshRoot,
-                  "folder the scenario's mesh path is relative to");
+  cmd->add_option("--mesh-root", args->meshRoot, "folder the scenario's mesh path is relative to");
   cmd->add_option("-o,--output", args->output, "deformed mesh (.obj or .ply)");
-  cmd->add_option("--report", args->report,
-                  "JSON report: timings and energy per iteration");
+  cmd->add_option("--report", args->report, "JSON report: timings and energy per iteration");
   addTraceOption(cmd, args->trace);
   cmd->callback([args, &runner] {
     runner.run = [args] {
@@ -147,4 +140,4 @@ void registerDeform(CLI::App &app, CommandRunner &runner) {
   });
 }
 
-} // namespace app
+}  // namespace app

@@ -3,6 +3,7 @@
 // `run`, which returns the exit status: 0 success, 2 bad input, 1 internal failure.
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 
@@ -25,9 +26,14 @@ void addTraceOption(CLI::App* cmd, std::string& path);
 /// A trace that cannot be written turns a success into exit status 2.
 int runTraced(const std::string& path, const char* name, const std::function<int()>& run);
 
-/// Prints "error: <message>" on stderr and returns 2 (bad input).
+/// `text` fit for one line of a terminal: control bytes, C1 controls and bytes that are not
+/// UTF-8 escaped (\n, \x1b, \xff), runs of more than 24 digits shortened, and the whole cut
+/// at 1000 bytes ("...").
+std::string printable(std::string_view text);
+
+/// Prints "error: <message>" on stderr, made printable, and returns 2 (bad input).
 int badInput(const std::string& message);
-/// Prints "error: <message>" on stderr and returns 1 (internal failure).
+/// Prints "error: <message>" on stderr, made printable, and returns 1 (internal failure).
 int internalFailure(const std::string& message);
 
 }  // namespace app

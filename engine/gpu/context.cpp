@@ -110,7 +110,7 @@ void logChoice(const std::string& name, vk::PhysicalDeviceType type) {
   static std::mutex mutex;
   static std::set<std::string> logged;
   std::lock_guard lock(mutex);
-  if (logged.insert(name).second)
+  if (logged.insert(name).second && std::getenv("ARAP_VERBOSE"))  // else a failure has 2 lines
     std::fprintf(stderr, "vulkan: using %s (%s)\n", name.c_str(), typeName(type));
 }
 

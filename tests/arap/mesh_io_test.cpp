@@ -345,7 +345,8 @@ TEST(MeshIo, UnreadableFilesAreErrors) {
   std::filesystem::create_directory(dir / "folder.obj");
   arap::Result<Mesh> folder = readMesh(dir / "folder.obj");
   ASSERT_FALSE(folder.ok());
-  EXPECT_EQ(folder.error().message, (dir / "folder.obj").string() + ": not a regular file");
+  EXPECT_EQ(folder.error().message,
+            (dir / "folder.obj").string() + ": a folder, not a regular file");
   test::writeText(dir / "junk.stl", "not an stl");
   arap::Result<Mesh> junk = readMesh(dir / "junk.stl");
   ASSERT_FALSE(junk.ok());

@@ -36,8 +36,12 @@ struct Constraints {
   /// Writes each constrained vertex's target into `positions` (#V by 3); other rows untouched.
   /// A vertex both fixed and in a handle follows the handle; in several handles, the last.
   void applyTargets(const Positions& rest, Positions& positions) const;
-  /// Indices in range, finite transforms, non-zero rotation axes.
+  /// Indices in range, finite transforms, non-zero rotation axes, translations and pivots within
+  /// ±1e100. Messages name the scenario field ("handles[0].translate is not finite").
   Result<void> validate(std::size_t vertexCount) const;
+  /// Every handle vertex's target (from `rest`, #V by 3) finite and within ±1e100, naming the
+  /// field that put it out there.
+  Result<void> validateTargets(const Positions& rest) const;
 };
 
 }  // namespace arap

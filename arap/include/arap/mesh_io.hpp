@@ -10,22 +10,26 @@
 #include <string>
 #include <string_view>
 
+#include "arap/file_io.hpp"
 #include "arap/mesh.hpp"
 #include "arap/result.hpp"
 
 namespace arap {
 
-/// Reads OBJ, PLY, OFF or STL by extension. An unusable mesh (unreadable, no faces, an index out
-/// of range, a non-finite coordinate, a malformed line) is an Error "FILE:LINE: what is wrong"
-/// (the line is left out where the format has none to give).
+/// Reads OBJ, PLY, OFF or STL by extension. An unusable mesh (unreadable, not a regular file, no
+/// faces, an index out of range, a non-finite coordinate, a malformed line) is an Error
+/// "FILE:LINE: what is wrong" (the line is left out where the format has none to give).
 Result<Mesh> readMesh(const std::filesystem::path& path);
+
+/// Reads a mesh from bytes already in memory; `name` picks the format by its extension and names
+/// the mesh in messages. readMesh is this after reading the file (the fuzz targets call it).
+Result<Mesh> readMeshFromMemory(const std::string& name, std::string_view bytes);
+
+/// The text writeMesh would write (OBJ or PLY by extension), or why the mesh cannot be written.
+Result<std::string> formatMesh(const std::filesystem::path& path, const Mesh& mesh);
 
 /// Writes OBJ or PLY (by extension), atomically, with coordinates in the shortest digits that
 /// read back to the same double (std::to_chars), so a write-read round trip is exact.
 Result<void> writeMesh(const std::filesystem::path& path, const Mesh& mesh);
-
-/// Writes `contents` to `path` atomically: a temporary file in the same folder, then rename.
-/// Nothing is left behind on failure.
-Result<void> writeFileAtomically(const std::filesystem::path& path, std::string_view contents);
 
 }  // namespace arap
