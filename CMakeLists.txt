@@ -18,6 +18,17 @@ if(ARAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets (fuzz/): clang only; everything is instrumented for coverage and sanitized.
+option(ARAP_FUZZ "Build the libFuzzer targets in fuzz/ (clang, ASan + UBSan)" OFF)
+if(ARAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ARAP_FUZZ needs clang (CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings for our own targets only; third-party headers come in as SYSTEM includes.
 add_library(arap_warnings INTERFACE)
 target_compile_options(arap_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
@@ -35,3 +46,4 @@ endif()
 if(ARAP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+add_subdirectory(fuzz)
