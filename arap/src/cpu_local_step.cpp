@@ -105,34 +105,65 @@ class CpuLocalStep final : public LocalStep {
   }
 
  private:
-  // Spokes (Sorkine & Alexa 2007, eq. 5 and 9).
+  // Spokes (Sorkine & Alexa 2007, eq. 5 and 9), written on scalars over the flat arrays: this
+  // is the inner loop of every iteration (Eigen's 3×3 expressions here took twice the
+  // instructions).
   Mat3 spokesCovariance(std::uint32_t i, const Positions& cur) const {
     const Topology& t = model_.topology;
-    const Vec3 qi = row(cur, i);
-    Mat3 s = Mat3::Zero();
-    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
-      s.noalias() +=
-          (model_.edgeWeights[e] * restEdges_[e]) * (qi - row(cur, t.neighbors[e])).transpose();
+    const double* q = cur.data();
+    const double* e = restEdges_.data()->data();
+    const double* w = model_.edgeWeights.data();
+    const double x = q[3 * i], y = q[3 * i + 1], z = q[3 * i + 2];
+    double s00 = 0, s01 = 0, s02 = 0, s10 = 0, s11 = 0, s12 = 0, s20 = 0, s21 = 0, s22 = 0;
+    for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
+      const std::size_t j = 3 * static_cast<std::size_t>(t.neighbors[k]);
+      const double d0 = x - q[j], d1 = y - q[j + 1], d2 = z - q[j + 2];
+      const double e0 = w[k] * e[3 * k], e1 = w[k] * e[3 * k + 1], e2 = w[k] * e[3 * k + 2];
+      s00 += e0 * d0, s01 += e0 * d1, s02 += e0 * d2;
+      s10 += e1 * d0, s11 += e1 * d1, s12 += e1 * d2;
+      s20 += e2 * d0, s21 += e2 * d1, s22 += e2 * d2;
+    }
+    Mat3 s;
+    s << s00, s01, s02, s10, s11, s12, s20, s21, s22;
     return s;
   }
   // E_i = Σ_j w_ij ‖d_ij − R_i e_ij‖², written out (not expanded) so that a rigid pose gives
   // an energy at round-off level relative to zero, not relative to Σ w ‖e‖².
   double spokesEnergy(std::uint32_t i, const Positions& cur, const Mat3& r) const {
     const Topology& t = model_.topology;
-    const Vec3 qi = row(cur, i);
+    const double* q = cur.data();
+    const double* e = restEdges_.data()->data();
+    const double* w = model_.edgeWeights.data();
+    const double x = q[3 * i], y = q[3 * i + 1], z = q[3 * i + 2];
+    const double r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0), r11 = r(1, 1),
+                 r12 = r(1, 2), r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2);
     double energy = 0;
-    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
-      energy += model_.edgeWeights[e] *
-                ((qi - row(cur, t.neighbors[e])) - r * restEdges_[e]).squaredNorm();
+    for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
+      const std::size_t j = 3 * static_cast<std::size_t>(t.neighbors[k]);
+      const double e0 = e[3 * k], e1 = e[3 * k + 1], e2 = e[3 * k + 2];
+      const double f0 = (x - q[j]) - (r00 * e0 + r01 * e1 + r02 * e2);
+      const double f1 = (y - q[j + 1]) - (r10 * e0 + r11 * e1 + r12 * e2);
+      const double f2 = (z - q[j + 2]) - (r20 * e0 + r21 * e1 + r22 * e2);
+      energy += w[k] * (f0 * f0 + f1 * f1 + f2 * f2);
+    }
     return energy;
   }
   // b_i = Σ_j w_ij/2 (R_i + R_j) e_ij = ½ (R_i Σ_j w_ij e_ij + Σ_j R_j w_ij e_ij).
   Vec3 spokesRhs(std::uint32_t i, const Rotations& rot) const {
     const Topology& t = model_.topology;
-    Vec3 b = rotationAt(rot, i) * weightedEdgeSum_[i];
-    for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
-      b.noalias() += rotationAt(rot, t.neighbors[e]) * (model_.edgeWeights[e] * restEdges_[e]);
-    return 0.5 * b;
+    const double* e = restEdges_.data()->data();
+    const double* w = model_.edgeWeights.data();
+    const double* r = rot.data();
+    const Vec3 own = rotationAt(rot, i) * weightedEdgeSum_[i];
+    double b0 = own[0], b1 = own[1], b2 = own[2];
+    for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
+      const double* rj = r + 9 * static_cast<std::size_t>(t.neighbors[k]);
+      const double e0 = w[k] * e[3 * k], e1 = w[k] * e[3 * k + 1], e2 = w[k] * e[3 * k + 2];
+      b0 += rj[0] * e0 + rj[1] * e1 + rj[2] * e2;
+      b1 += rj[3] * e0 + rj[4] * e1 + rj[5] * e2;
+      b2 += rj[6] * e0 + rj[7] * e1 + rj[8] * e2;
+    }
+    return {0.5 * b0, 0.5 * b1, 0.5 * b2};
   }
 
   // sr_arap (Levi & Gotsman 2014, as CGAL's SRE_ARAP): c_i Σ_j R_jᵀ with the neighbours'

@@ -158,6 +158,12 @@ class CholmodSystem final : public System {
     if (!ok || common_.status == CHOLMOD_NOT_POSDEF || factor_->minor < factor_->n)
       return makeError(kNotPositiveDefinite);
     factorNonZeros_ = static_cast<std::size_t>(common_.lnz);
+    // Supernodal factors solve through BLAS calls on each supernode, which for three
+    // right-hand sides cost more than they save: measured on igea (134k vertices) the simplicial
+    // solve of the same factor is about twice as fast. So keep the supernodal factorization's
+    // speed and solve with the factor in simplicial form (an O(nnz) copy, once per factor).
+    if (factor_->is_super && !cholmod_change_factor(CHOLMOD_REAL, 1, 0, 1, 1, factor_, &common_))
+      return makeError("CHOLMOD could not convert the factor (out of memory?)");
     return {};
   }
 
@@ -250,11 +256,11 @@ std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, Ordering
   startQuiet(common);
   cholmod_sparse view = viewOf(a, true);
   std::vector<std::int32_t> order(a.n);
-  // Measured on the bend benchmark (2 cores, cotan_clamped): METIS's nested dissection leaves
-  // 25–35 % less fill than AMD on 12k–134k-vertex surfaces, which makes both the factorization
-  // and every solve faster; it costs more to compute, but that is paid once per mesh.
+  // Measured on the bend benchmark (2 cores, cotan_clamped, igea 134k vertices): METIS leaves
+  // a quarter less fill than AMD (4.2M against 5.8M non-zeros) and solves a third faster, but
+  // orders five times slower, which costs more than it saves on a cold start; Auto takes AMD.
   bool done = false;
-  if (method != OrderingMethod::Amd) {
+  if (method == OrderingMethod::Metis) {
     done = cholmod_metis(&view, nullptr, 0, 1, order.data(), &common) != 0;
     if (done) ordering->method = "metis";
   }

@@ -17,8 +17,8 @@ namespace arap {
 /// otherwise (logged once). Cholmod forces the supernodal factorization.
 enum class SolverKind { Auto, Cholmod, CholmodSimplicial, Eigen };
 
-/// Fill-reducing orderings. Auto is METIS's nested dissection where the build has it (the
-/// least fill on surface meshes, see computeOrdering), else AMD.
+/// Fill-reducing orderings. Auto is AMD (see computeOrdering for the measurement behind it);
+/// METIS's nested dissection leaves less fill but takes longer to compute.
 enum class OrderingMethod { Auto, Amd, Metis };
 
 /// A fill-reducing ordering of the whole mesh's Laplacian, computed once per mesh (and choice
