@@ -36,6 +36,11 @@ ARAP_CONST(uint, kPostInput0, 0u);  // SSAO: unused; blur: AO in; composite: sce
 ARAP_CONST(uint, kPostInput1, 1u);  // composite: blurred AO
 ARAP_CONST(uint, kPostDepth, 2u);   // the multisampled depth buffer (1: background)
 
+// Specialization constants of the composite pass (bool each).
+ARAP_CONST(uint, kCompositeEncodeSrgb, 0u);  // the output is UNORM: the shader encodes sRGB
+ARAP_CONST(uint, kCompositeAo, 1u);          // multiply the scene by the blurred AO
+ARAP_CONST(uint, kCompositeAoOnly, 2u);      // debugging: show the AO alone
+
 struct NormalsPush {
   uvec4 counts;  // x: #V
 };
@@ -51,10 +56,10 @@ struct MeshPush {
 struct PostPush {
   vec4 proj;              // as in MeshPush
   vec4 extent;            // full width, height, AO width, height (pixels)
-  vec4 ao;                // radius, bias (view units), strength, enabled (0/1)
+  vec4 ao;                // radius, bias (view units), strength, unused
   vec4 backgroundTop;     // linear rgb
   vec4 backgroundBottom;  // linear rgb
-  uvec4 mode;  // x: blur axis (0 horizontal, 1 vertical); y: encode sRGB; z: show the AO alone
+  uvec4 mode;             // x: blur axis (0 horizontal, 1 vertical)
 };
 
 #ifdef __cplusplus

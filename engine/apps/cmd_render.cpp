@@ -35,6 +35,8 @@ struct RenderArgs {
   std::string backend = "auto";
   std::string device;
   bool showRest = false;
+  bool noSsao = false;
+  bool interactive = false;
   int timings = 0;
   std::string trace;
 };
@@ -105,8 +107,9 @@ void printTimings(engine::render::Renderer& renderer, const engine::render::Rend
       {"triangles", mesh.triangleCount()},
       {"width", settings.camera.width},
       {"height", settings.camera.height},
-      {"samples", int(renderer.options().samples)},
-      {"ssao", settings.ssao},
+      {"samples", settings.interactive ? 1 : int(renderer.options().samples)},
+      {"ssao", settings.ssao && !settings.interactive},
+      {"interactive", settings.interactive},
       {"frames", frames},
       {"gpu_ms_median",
        {{"normals", median(normals)},
@@ -177,6 +180,8 @@ int runRender(const RenderArgs& args) {
   r::FrameSettings settings;
   settings.camera = r::homeView(bounds, args.width, args.height);
   settings.showRest = args.showRest;
+  settings.ssao = !args.noSsao;
+  settings.interactive = args.interactive;
   r::OffscreenTarget target(renderer, args.width, args.height);
   std::optional<arap::trace::Scope> frame(std::in_place, "frame", "render");
   const r::RgbaImage image = r::renderToImage(renderer, mesh, settings, target);
@@ -210,6 +215,9 @@ void registerRender(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--backend", args->backend, kBackendHelp);
   cmd->add_option("--device", args->device, "Vulkan device name (substring)");
   cmd->add_flag("--show-rest", args->showRest, "overlay the rest pose as a faint wireframe");
+  cmd->add_flag("--no-ssao", args->noSsao, "no ambient occlusion");
+  cmd->add_flag("--interactive", args->interactive,
+                "the editor's frame while something moves: one sample, no ambient occlusion");
   cmd->add_option("--timings", args->timings,
                   "render N more frames and print their GPU pass and wall-clock times (JSON)")
       ->check(CLI::NonNegativeNumber);

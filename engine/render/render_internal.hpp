@@ -1,5 +1,6 @@
 #pragma once
 // Internals shared by renderer.cpp, renderer_setup.cpp and render_mesh.cpp; not for callers.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -33,11 +34,13 @@ struct FrameTargets {
   vk::Extent2D aoExtent;  // half resolution, rounded up
   Image colorMs;          // multisampled scene colour, resolved into colorResolved
   Image depthMs;          // multisampled depth; the SSAO pass reads its sample 0
-  Image colorResolved;
-  Image aoA;          // SSAO output, then the vertical blur's
-  Image aoB;          // horizontal blur's
-  bool fresh = true;  // AO images still in the undefined layout
+  Image colorResolved;    // also the colour attachment of an interactive frame
+  Image depthSingle;      // an interactive frame's depth (one sample, not kept)
+  Image aoA;              // SSAO output, then the vertical blur's
+  Image aoB;              // horizontal blur's
+  bool fresh = true;      // AO images still in the undefined layout
   vk::raii::Framebuffer sceneFramebuffer = nullptr;
+  vk::raii::Framebuffer interactiveFramebuffer = nullptr;
   vk::raii::Framebuffer ssaoFramebuffer = nullptr;   // into aoA
   vk::raii::Framebuffer blurHFramebuffer = nullptr;  // into aoB
   vk::raii::Framebuffer blurVFramebuffer = nullptr;  // into aoA
@@ -63,23 +66,36 @@ struct Renderer::Impl {
   vk::raii::PipelineLayout normalsLayout = nullptr;
   vk::raii::PipelineLayout meshLayout = nullptr;
   vk::raii::PipelineLayout postLayout = nullptr;
-  vk::raii::RenderPass scenePass = nullptr;
+  /// A scene pass and the pipelines drawn in it (pipelines are made for one sample count).
+  struct ScenePass {
+    vk::raii::RenderPass pass = nullptr;
+    vk::raii::Pipeline mesh = nullptr;        // two-sided, for open surfaces
+    vk::raii::Pipeline closedMesh = nullptr;  // back faces culled
+    vk::raii::Pipeline inwardMesh = nullptr;  // front faces culled (inward orientation)
+    vk::raii::Pipeline wireHidden = nullptr;  // no depth test: the faint part
+    vk::raii::Pipeline wire = nullptr;        // depth-tested: the visible part
+  };
+
+  ScenePass scene;        // options.samples, resolved; depth kept for the SSAO pass
+  ScenePass interactive;  // one sample, straight into colorResolved
   vk::raii::RenderPass aoPass = nullptr;
   vk::raii::RenderPass finalPass = nullptr;
   vk::raii::Pipeline normalsPipeline = nullptr;
-  vk::raii::Pipeline meshPipeline = nullptr;        // two-sided, for open surfaces
-  vk::raii::Pipeline closedMeshPipeline = nullptr;  // back faces culled
-  vk::raii::Pipeline inwardMeshPipeline = nullptr;  // front faces culled (inward orientation)
-  vk::raii::Pipeline wireHiddenPipeline = nullptr;  // no depth test: the faint part
-  vk::raii::Pipeline wirePipeline = nullptr;        // depth-tested: the visible part
   vk::raii::Pipeline ssaoPipeline = nullptr;
   vk::raii::Pipeline blurPipeline = nullptr;
-  vk::raii::Pipeline compositePipeline = nullptr;
+  /// Composite pipelines, specialised (render_shared.h) so that no pixel pays for a switch.
+  enum Composite { Plain, WithAo, AoOnly, Count };
+  std::array<vk::raii::Pipeline, Composite::Count> composite{nullptr, nullptr, nullptr};
 
   std::vector<gpu::TimestampQueries> timers;  // one per frame slot
-  // Traces: when each slot's frame was recorded (trace clock, µs; < 0: not traced), and where
-  // the last traced GPU frame ended, so that frames on the GPU track never overlap.
-  std::vector<double> recordedUs;
+  // Traces, per frame slot: when its frame was recorded (trace clock, µs; < 0: not traced) and
+  // whether it ran the SSAO passes; then where the last traced GPU frame ended, so that frames
+  // on the GPU track never overlap.
+  struct TracedFrame {
+    double recordedUs = -1;
+    bool ssao = false;
+  };
+  std::vector<TracedFrame> traced;
   double gpuEndUs = 0;
   std::unique_ptr<FrameTargets> targets;
   PassTimes last;

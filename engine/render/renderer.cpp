@@ -46,11 +46,16 @@ FrameTargets::FrameTargets(const Renderer::Impl& r, vk::Extent2D size)
                           r.options.samples, vk::ImageAspectFlagBits::eDepth}),
       colorResolved(r.context,
                     {size, kSceneColorFormat, Usage::eColorAttachment | Usage::eSampled}),
+      depthSingle(r.context,
+                  {size, kDepthFormat, Usage::eDepthStencilAttachment | Usage::eTransientAttachment,
+                   vk::SampleCountFlagBits::e1, vk::ImageAspectFlagBits::eDepth}),
       aoA(r.context, {aoExtent, kAoFormat, Usage::eColorAttachment | Usage::eSampled}),
       aoB(r.context, {aoExtent, kAoFormat, Usage::eColorAttachment | Usage::eSampled}) {
   const auto& device = r.context.device();
   const std::array sceneViews{colorMs.view(), depthMs.view(), colorResolved.view()};
-  sceneFramebuffer = makeFramebuffer(device, *r.scenePass, sceneViews, extent);
+  sceneFramebuffer = makeFramebuffer(device, *r.scene.pass, sceneViews, extent);
+  const std::array interactiveViews{colorResolved.view(), depthSingle.view()};
+  interactiveFramebuffer = makeFramebuffer(device, *r.interactive.pass, interactiveViews, extent);
   const std::array a{aoA.view()};
   const std::array b{aoB.view()};
   ssaoFramebuffer = makeFramebuffer(device, *r.aoPass, a, aoExtent);
@@ -121,7 +126,7 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
   assert(frameSlot < r.timers.size());
   // The device's clock is not calibrated against the trace's: a traced GPU frame is placed at
   // the time it was recorded (its submission follows at once), or after the previous one.
-  r.recordedUs[frameSlot] = arap::trace::enabled() ? arap::trace::nowUs() : -1.0;
+  r.traced[frameSlot].recordedUs = arap::trace::enabled() ? arap::trace::nowUs() : -1.0;
   const vk::Extent2D extent = output.extent();
   if (!r.targets || r.targets->extent != extent) {
     if (r.targets) r.context.device().waitIdle();
@@ -175,20 +180,27 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     cmd.setScissor(0, vk::Rect2D({0, 0}, e));
   };
 
-  // Scene.
+  // Scene: multisampled and resolved, or, for an interactive frame, one sample straight into
+  // the resolved image.
+  const bool interactive = settings.interactive;
+  const bool ssao = settings.ssao && !interactive;
+  r.traced[frameSlot].ssao = ssao;
   {
+    const Impl::ScenePass& scene = interactive ? r.interactive : r.scene;
     const std::array<vk::ClearValue, 2> clears{
         vk::ClearColorValue(std::array{0.0f, 0.0f, 0.0f, 0.0f}),
         vk::ClearDepthStencilValue(1.0f, 0)};
     cmd.beginRenderPass(
-        vk::RenderPassBeginInfo(*r.scenePass, *t.sceneFramebuffer, {{0, 0}, extent}, clears),
+        vk::RenderPassBeginInfo(*scene.pass,
+                                interactive ? *t.interactiveFramebuffer : *t.sceneFramebuffer,
+                                {{0, 0}, extent}, clears),
         vk::SubpassContents::eInline);
     setViewport(extent);
     shader::MeshPush push{glm::mat4(camera.view()), proj, kWireColor};
     const auto stages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
-    const vk::Pipeline meshPipeline = !m.closed  ? *r.meshPipeline
-                                      : m.inward ? *r.inwardMeshPipeline
-                                                 : *r.closedMeshPipeline;
+    const vk::Pipeline meshPipeline = !m.closed  ? *scene.mesh
+                                      : m.inward ? *scene.inwardMesh
+                                                 : *scene.closedMesh;
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, meshPipeline);
     cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
     const std::array buffers{m.drawPositions, m.normals.handle(), m.flags.handle()};
@@ -200,11 +212,11 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
       cmd.bindVertexBuffers(0, m.restPositions.handle(), vk::DeviceSize(0));
       cmd.bindIndexBuffer(m.edges.handle(), 0, vk::IndexType::eUint32);
       push.wireColor = kWireHiddenColor;
-      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *r.wireHiddenPipeline);
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *scene.wireHidden);
       cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
       cmd.drawIndexed(2 * m.edgeCount, 1, 0, 0, 0);
       push.wireColor = kWireColor;
-      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *r.wirePipeline);
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *scene.wire);
       cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
       cmd.drawIndexed(2 * m.edgeCount, 1, 0, 0, 0);
     }
@@ -217,11 +229,10 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
   shader::PostPush post{};
   post.proj = proj;
   post.extent = glm::vec4(extent.width, extent.height, t.aoExtent.width, t.aoExtent.height);
-  post.ao = glm::vec4(float(aoRadius), float(0.03 * aoRadius), settings.aoStrength,
-                      settings.ssao ? 1.0f : 0.0f);
+  post.ao = glm::vec4(float(aoRadius), float(0.03 * aoRadius), settings.aoStrength, 0.0f);
   post.backgroundTop = kBackgroundTop;
   post.backgroundBottom = kBackgroundBottom;
-  post.mode = glm::uvec4(0, r.encodeSrgb ? 1 : 0, settings.showAoOnly ? 1 : 0, 0);
+  post.mode = glm::uvec4(0);
   const auto fullscreen = [&](vk::RenderPass pass, vk::Framebuffer framebuffer, vk::Extent2D e,
                               vk::Pipeline pipeline, const vk::raii::DescriptorSet& set,
                               const OverlayRecorder* extra) {
@@ -236,7 +247,7 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     cmd.endRenderPass();
   };
 
-  if (settings.ssao) {
+  if (ssao) {
     fullscreen(*r.aoPass, *t.ssaoFramebuffer, t.aoExtent, *r.ssaoPipeline, t.ssaoSet, nullptr);
     timer.write(cmd, 3);
     post.mode.x = 0;
@@ -249,7 +260,10 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     timer.write(cmd, 4);
   }
 
-  fullscreen(*r.finalPass, output.framebuffer(), extent, *r.compositePipeline, t.compositeSet,
+  const Impl::Composite kind = !ssao                 ? Impl::Composite::Plain
+                               : settings.showAoOnly ? Impl::Composite::AoOnly
+                                                     : Impl::Composite::WithAo;
+  fullscreen(*r.finalPass, output.framebuffer(), extent, *r.composite[kind], t.compositeSet,
              &overlay);
   timer.write(cmd, 5);
 }
@@ -258,8 +272,9 @@ namespace {
 
 /// The passes of one frame on the trace's "GPU" track, from the timestamps `ms` (since slot 0).
 void traceGpuPasses(Renderer::Impl& r, std::uint32_t frameSlot, const std::vector<double>& ms) {
-  const double recorded = r.recordedUs[frameSlot];
-  r.recordedUs[frameSlot] = -1.0;
+  const Renderer::Impl::TracedFrame frame = r.traced[frameSlot];
+  const double recorded = frame.recordedUs;
+  r.traced[frameSlot].recordedUs = -1.0;
   if (recorded < 0 || !arap::trace::enabled() || ms.size() != kTimestampCount) return;
   const int track = arap::trace::track("GPU");
   const double start = std::max(recorded, r.gpuEndUs);
@@ -267,7 +282,7 @@ void traceGpuPasses(Renderer::Impl& r, std::uint32_t frameSlot, const std::vecto
                                                                 "composite"};
   arap::trace::complete(track, "GPU frame", "gpu", start, 1e3 * ms.back());
   for (std::uint32_t i = 0; i + 1 < kTimestampCount; ++i)
-    if (ms[i + 1] > ms[i])
+    if ((frame.ssao || (i != 2 && i != 3)) && ms[i + 1] > ms[i])
       arap::trace::complete(track, kNames[i], "gpu", start + 1e3 * ms[i],
                             1e3 * (ms[i + 1] - ms[i]));
   r.gpuEndUs = start + 1e3 * ms.back();

@@ -53,6 +53,9 @@ struct FrameSettings {
   bool showRest = false;
   /// Debugging: show the blurred ambient occlusion term alone, in grey.
   bool showAoOnly = false;
+  /// A cheaper frame for while the mesh or the view moves: one sample instead of the MSAA
+  /// scene pass, and no SSAO. The caller goes back to full frames once the mesh is at rest.
+  bool interactive = false;
 };
 
 /// A framebuffer over one image view of the output format, for the final pass.

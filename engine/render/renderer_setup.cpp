@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "engine/render/render_internal.hpp"
 #include "render_shared.h"
@@ -79,8 +80,8 @@ vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device,
   return {device, info};
 }
 
-// Scene pass: 0 multisampled colour, 1 multisampled depth (kept for the SSAO pass), 2 resolved
-// colour.
+// Scene pass with `samples` > 1: 0 multisampled colour, 1 multisampled depth (kept for the SSAO
+// pass), 2 resolved colour. With one sample (interactive frames): 0 colour, 1 depth (not kept).
 vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
                                    vk::SampleCountFlagBits samples) {
   using L = vk::ImageLayout;
@@ -91,18 +92,21 @@ vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
     return vk::AttachmentDescription({}, format, count, load, store, Load::eDontCare,
                                      Store::eDontCare, L::eUndefined, finalLayout);
   };
-  const std::array attachments{
-      attachment(kSceneColorFormat, samples, Load::eClear, Store::eDontCare,
-                 L::eColorAttachmentOptimal),
-      attachment(kDepthFormat, samples, Load::eClear, Store::eStore, L::eShaderReadOnlyOptimal),
-      attachment(kSceneColorFormat, vk::SampleCountFlagBits::e1, Load::eDontCare, Store::eStore,
-                 L::eShaderReadOnlyOptimal),
-  };
+  const bool single = samples == vk::SampleCountFlagBits::e1;
+  std::vector<vk::AttachmentDescription> attachments{
+      attachment(kSceneColorFormat, samples, Load::eClear,
+                 single ? Store::eStore : Store::eDontCare,
+                 single ? L::eShaderReadOnlyOptimal : L::eColorAttachmentOptimal),
+      attachment(kDepthFormat, samples, Load::eClear, single ? Store::eDontCare : Store::eStore,
+                 single ? L::eDepthStencilAttachmentOptimal : L::eShaderReadOnlyOptimal)};
+  if (!single)
+    attachments.push_back(attachment(kSceneColorFormat, vk::SampleCountFlagBits::e1,
+                                     Load::eDontCare, Store::eStore, L::eShaderReadOnlyOptimal));
   const vk::AttachmentReference colorRef(0, L::eColorAttachmentOptimal);
   const vk::AttachmentReference depthRef(1, L::eDepthStencilAttachmentOptimal);
   const vk::AttachmentReference resolveRef(2, L::eColorAttachmentOptimal);
-  const vk::SubpassDescription subpass({}, vk::PipelineBindPoint::eGraphics, {}, colorRef,
-                                       resolveRef, &depthRef);
+  vk::SubpassDescription subpass({}, vk::PipelineBindPoint::eGraphics, {}, colorRef, {}, &depthRef);
+  if (!single) subpass.setPResolveAttachments(&resolveRef);
   using S = vk::PipelineStageFlagBits;
   using A = vk::AccessFlagBits;
   const vk::PipelineStageFlags writeStages =
@@ -156,6 +160,7 @@ struct GraphicsDesc {
   bool depthWrite = false;
   vk::CullModeFlags cull = vk::CullModeFlagBits::eNone;
   std::span<const vk::PipelineColorBlendAttachmentState> blends;
+  const vk::SpecializationInfo* fragSpecialization = nullptr;
   vk::PipelineLayout layout;
   vk::RenderPass renderPass;
 };
@@ -165,7 +170,8 @@ vk::raii::Pipeline makeGraphics(const vk::raii::Device& device, const GraphicsDe
   const auto frag = makeModule(device, d.frag);
   const std::array stages{
       vk::PipelineShaderStageCreateInfo({}, vk::ShaderStageFlagBits::eVertex, *vert, "main"),
-      vk::PipelineShaderStageCreateInfo({}, vk::ShaderStageFlagBits::eFragment, *frag, "main")};
+      vk::PipelineShaderStageCreateInfo({}, vk::ShaderStageFlagBits::eFragment, *frag, "main",
+                                        d.fragSpecialization)};
   const vk::PipelineVertexInputStateCreateInfo vertexInput({}, d.bindings, d.attributes);
   const vk::PipelineInputAssemblyStateCreateInfo assembly({}, d.topology);
   const vk::PipelineViewportStateCreateInfo viewport({}, 1, nullptr, 1, nullptr);
@@ -196,6 +202,62 @@ constexpr vk::ColorComponentFlags kRgba =
 
 vk::PipelineColorBlendAttachmentState opaque() {
   return vk::PipelineColorBlendAttachmentState().setColorWriteMask(kRgba);
+}
+
+/// The scene pass for `samples` and the mesh and wireframe pipelines drawn in it.
+Renderer::Impl::ScenePass makeScene(const vk::raii::Device& device, vk::SampleCountFlagBits samples,
+                                    vk::PipelineLayout layout) {
+  Renderer::Impl::ScenePass s;
+  s.pass = makeScenePass(device, samples);
+  // Positions, normals (#V × 3 float each) and flags (#V uint32), each in its own buffer.
+  const std::array meshBindings{vk::VertexInputBindingDescription(0, 3 * sizeof(float)),
+                                vk::VertexInputBindingDescription(1, 3 * sizeof(float)),
+                                vk::VertexInputBindingDescription(2, sizeof(std::uint32_t))};
+  const std::array meshAttributes{
+      vk::VertexInputAttributeDescription(0, 0, vk::Format::eR32G32B32Sfloat, 0),
+      vk::VertexInputAttributeDescription(1, 1, vk::Format::eR32G32B32Sfloat, 0),
+      vk::VertexInputAttributeDescription(2, 2, vk::Format::eR32Uint, 0)};
+  const std::array meshBlends{opaque()};
+  GraphicsDesc meshDesc{.vert = kMeshVert,
+                        .frag = kMeshFrag,
+                        .bindings = meshBindings,
+                        .attributes = meshAttributes,
+                        .samples = samples,
+                        .depthTest = true,
+                        .depthWrite = true,
+                        .blends = meshBlends,
+                        .layout = layout,
+                        .renderPass = *s.pass};
+  s.mesh = makeGraphics(device, meshDesc);
+  // Culling halves the triangles a CPU rasteriser sets up, its main cost on closed meshes.
+  meshDesc.cull = vk::CullModeFlagBits::eBack;
+  s.closedMesh = makeGraphics(device, meshDesc);
+  meshDesc.cull = vk::CullModeFlagBits::eFront;
+  s.inwardMesh = makeGraphics(device, meshDesc);
+
+  // The wireframe blends over the colour; premultiplied alpha keeps the coverage right. It
+  // writes no depth, so the AO sees only the surface. Drawn twice: faint everywhere, then
+  // stronger where it is not hidden by the surface.
+  const std::array wireBindings{meshBindings[0]};
+  const std::array wireAttributes{meshAttributes[0]};
+  const std::array wireBlends{vk::PipelineColorBlendAttachmentState(
+      true, vk::BlendFactor::eSrcAlpha, vk::BlendFactor::eOneMinusSrcAlpha, vk::BlendOp::eAdd,
+      vk::BlendFactor::eOne, vk::BlendFactor::eOneMinusSrcAlpha, vk::BlendOp::eAdd, kRgba)};
+  GraphicsDesc wire{.vert = kWireVert,
+                    .frag = kWireFrag,
+                    .bindings = wireBindings,
+                    .attributes = wireAttributes,
+                    .topology = vk::PrimitiveTopology::eLineList,
+                    .samples = samples,
+                    .depthTest = false,
+                    .depthWrite = false,
+                    .blends = wireBlends,
+                    .layout = layout,
+                    .renderPass = *s.pass};
+  s.wireHidden = makeGraphics(device, wire);
+  wire.depthTest = true;
+  s.wire = makeGraphics(device, wire);
+  return s;
 }
 
 }  // namespace
@@ -231,7 +293,8 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
   postLayout =
       makePipelineLayout(device, &postSetLayout, Stage::eFragment, sizeof(shader::PostPush));
 
-  scenePass = makeScenePass(device, options.samples);
+  scene = makeScene(device, options.samples, *meshLayout);
+  interactive = makeScene(device, vk::SampleCountFlagBits::e1, *meshLayout);
   aoPass = makeSinglePass(device, kAoFormat, vk::ImageLayout::eShaderReadOnlyOptimal, false);
   finalPass = makeSinglePass(device, options.outputFormat, options.outputLayout, true);
 
@@ -242,55 +305,6 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
         *normalsLayout);
     normalsPipeline = vk::raii::Pipeline(device, nullptr, info);
   }
-
-  // Positions, normals (#V × 3 float each) and flags (#V uint32), each in its own buffer.
-  const std::array meshBindings{vk::VertexInputBindingDescription(0, 3 * sizeof(float)),
-                                vk::VertexInputBindingDescription(1, 3 * sizeof(float)),
-                                vk::VertexInputBindingDescription(2, sizeof(std::uint32_t))};
-  const std::array meshAttributes{
-      vk::VertexInputAttributeDescription(0, 0, vk::Format::eR32G32B32Sfloat, 0),
-      vk::VertexInputAttributeDescription(1, 1, vk::Format::eR32G32B32Sfloat, 0),
-      vk::VertexInputAttributeDescription(2, 2, vk::Format::eR32Uint, 0)};
-  const std::array meshBlends{opaque()};
-  GraphicsDesc meshDesc{.vert = kMeshVert,
-                        .frag = kMeshFrag,
-                        .bindings = meshBindings,
-                        .attributes = meshAttributes,
-                        .samples = options.samples,
-                        .depthTest = true,
-                        .depthWrite = true,
-                        .blends = meshBlends,
-                        .layout = *meshLayout,
-                        .renderPass = *scenePass};
-  meshPipeline = makeGraphics(device, meshDesc);
-  // Culling halves the triangles a CPU rasteriser sets up, its main cost on closed meshes.
-  meshDesc.cull = vk::CullModeFlagBits::eBack;
-  closedMeshPipeline = makeGraphics(device, meshDesc);
-  meshDesc.cull = vk::CullModeFlagBits::eFront;
-  inwardMeshPipeline = makeGraphics(device, meshDesc);
-
-  // The wireframe blends over the colour; premultiplied alpha keeps the coverage right. It
-  // writes no depth, so the AO sees only the surface. Drawn twice: faint everywhere, then
-  // stronger where it is not hidden by the surface.
-  const std::array wireBindings{meshBindings[0]};
-  const std::array wireAttributes{meshAttributes[0]};
-  const std::array wireBlends{vk::PipelineColorBlendAttachmentState(
-      true, vk::BlendFactor::eSrcAlpha, vk::BlendFactor::eOneMinusSrcAlpha, vk::BlendOp::eAdd,
-      vk::BlendFactor::eOne, vk::BlendFactor::eOneMinusSrcAlpha, vk::BlendOp::eAdd, kRgba)};
-  GraphicsDesc wire{.vert = kWireVert,
-                    .frag = kWireFrag,
-                    .bindings = wireBindings,
-                    .attributes = wireAttributes,
-                    .topology = vk::PrimitiveTopology::eLineList,
-                    .samples = options.samples,
-                    .depthTest = false,
-                    .depthWrite = false,
-                    .blends = wireBlends,
-                    .layout = *meshLayout,
-                    .renderPass = *scenePass};
-  wireHiddenPipeline = makeGraphics(device, wire);
-  wire.depthTest = true;
-  wirePipeline = makeGraphics(device, wire);
 
   const std::array postBlend{opaque()};
   GraphicsDesc post;
@@ -304,12 +318,26 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
   blurPipeline = makeGraphics(device, post);
   post.frag = kCompositeFrag;
   post.renderPass = *finalPass;
-  compositePipeline = makeGraphics(device, post);
+  for (int kind = 0; kind < Composite::Count; ++kind) {
+    const std::array<vk::Bool32, 3> values{encodeSrgb, kind != Composite::Plain,
+                                           kind == Composite::AoOnly};
+    const std::array entries{
+        vk::SpecializationMapEntry(shader::kCompositeEncodeSrgb, 0, sizeof(vk::Bool32)),
+        vk::SpecializationMapEntry(shader::kCompositeAo, sizeof(vk::Bool32), sizeof(vk::Bool32)),
+        vk::SpecializationMapEntry(shader::kCompositeAoOnly, 2 * sizeof(vk::Bool32),
+                                   sizeof(vk::Bool32))};
+    const auto specialization = vk::SpecializationInfo()
+                                    .setMapEntries(entries)
+                                    .setDataSize(sizeof(values))
+                                    .setPData(values.data());
+    post.fragSpecialization = &specialization;
+    composite[kind] = makeGraphics(device, post);
+  }
 
   timers.reserve(options.framesInFlight);
   for (std::uint32_t i = 0; i < options.framesInFlight; ++i)
     timers.emplace_back(context, kTimestampCount);
-  recordedUs.assign(options.framesInFlight, -1.0);
+  traced.assign(options.framesInFlight, {});
 }
 
 }  // namespace engine::render

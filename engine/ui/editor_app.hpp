@@ -18,6 +18,7 @@
 #include "engine/gpu/context.hpp"
 #include "engine/gpu/gpu_local_step.hpp"
 #include "engine/render/render_mesh.hpp"
+#include "engine/render/frame_quality.hpp"
 #include "engine/render/renderer.hpp"
 #include "engine/ui/editor.hpp"
 #include "engine/ui/profile.hpp"
@@ -61,7 +62,9 @@ struct PanelState {
   int energy = 0;   // EnergyType
   int weights = 0;  // WeightType
   bool ssao = true;
-  bool lightWhileDragging = true;  // no SSAO during a drag: about a fifth of a lavapipe frame
+  // While the mesh or the view moves: one sample and no SSAO (on lavapipe the scene pass of a
+  // 12k mesh then costs a fifth).
+  bool lightWhileDragging = true;
   std::string message;             // last save / load result
 };
 
@@ -151,6 +154,7 @@ class EditorApp final : public ToolHost {
   ToolController tools_{*this};
   PanelState panels_;
   render::FrameSettings settings_;
+  render::RestTracker restTracker_;  // full-quality frames once the mesh and view are still
   int frame_ = 0;
   bool submitted_ = false;  // a frame is in flight (or finished) whose timings are unread
   bool quit_ = false;

@@ -223,9 +223,12 @@ void EditorApp::renderFrame() {
   }
   device.resetFences({*inFlight_});
   settings_.camera = camera_;
-  settings_.ssao = panels_.ssao && !(panels_.lightWhileDragging && tools_.dragging());
   settings_.camera.width = swapchain_->extent().width;
   settings_.camera.height = swapchain_->extent().height;
+  settings_.ssao = panels_.ssao;
+  const bool atRest =
+      restTracker_.atRest(settings_.camera, solver_->positions(), tools_.dragging());
+  settings_.interactive = panels_.lightWhileDragging && !atRest;
 
   const auto& cmd = commandBuffer_;
   cmd.reset();

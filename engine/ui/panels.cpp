@@ -140,7 +140,7 @@ void EditorApp::drawPanels() {
   ImGui::Checkbox("SSAO", &panels_.ssao);
   ImGui::SameLine();
   ImGui::Checkbox("rest wire", &settings_.showRest);
-  ImGui::Checkbox("no SSAO while dragging", &panels_.lightWhileDragging);
+  ImGui::Checkbox("cheaper frames while moving", &panels_.lightWhileDragging);
   ImGui::Separator();
   ImGui::InputText("##mesh", panels_.meshPath, sizeof panels_.meshPath);
   if (ImGui::Button("Save mesh")) {

@@ -141,10 +141,11 @@ TEST_F(RenderTest, FramesOfEverySortAreValidationClean) {
   for (auto [w, h] : {std::pair{64u, 48u}, std::pair{33u, 65u}}) {
     OffscreenTarget target(renderer, w, h);
     FrameSettings settings = homeSettings(d, w, h);
-    for (int variant = 0; variant < 4; ++variant) {
+    for (int variant = 0; variant < 6; ++variant) {
       settings.ssao = variant != 1;
-      settings.showRest = variant == 2;
+      settings.showRest = variant == 2 || variant == 5;
       settings.showAoOnly = variant == 3;
+      settings.interactive = variant >= 4;  // then back to full frames on the same targets
       const RgbaImage image = renderToImage(renderer, mesh, settings, target);
       EXPECT_EQ(image.pixels.size(), std::size_t(w) * h * 4);
     }
@@ -165,6 +166,30 @@ TEST_F(RenderTest, FramesOfEverySortAreValidationClean) {
   EXPECT_GT(t.scene, 0.0);
   EXPECT_GE(t.ssao, 0.0);
   EXPECT_GT(t.total(), 0.0);
+}
+
+// An interactive frame (one sample, no SSAO) shows the same picture, only with harder edges
+// (curved silhouettes: axis-aligned edges come out the same with or without MSAA).
+TEST_F(RenderTest, InteractiveFrameLooksLikeTheFullOne) {
+  ARAP_REQUIRE_SHARED();
+  auto read = arap::readMesh(test::sharedDir() / "meshes" / "armadillo_1k.obj");
+  ASSERT_TRUE(read.ok());
+  const Deformed d{*read, read->positions, std::vector<VertexFlag>(read->vertexCount())};
+  Renderer renderer(*context_);
+  RenderMesh mesh(renderer, d.rest);
+  mesh.setPositions(d.pose);
+  mesh.setFlags(d.flags);
+  OffscreenTarget target(renderer, kGoldenWidth, kGoldenHeight);
+  FrameSettings settings = homeSettings(d, kGoldenWidth, kGoldenHeight);
+  settings.ssao = false;
+  const RgbaImage full = renderToImage(renderer, mesh, settings, target);
+  settings.interactive = true;
+  settings.ssao = true;  // ignored in an interactive frame
+  const RgbaImage interactive = renderToImage(renderer, mesh, settings, target);
+  const test::ImageDifference diff = test::compareImages(full, interactive);
+  ASSERT_TRUE(diff.sameSize);
+  EXPECT_LT(diff.mean, 2.0);  // only edges differ
+  EXPECT_GT(diff.mean, 0.0);  // but they do: no MSAA
 }
 
 TEST(Png, RoundTrip) {
