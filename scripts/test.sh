@@ -9,6 +9,7 @@ jobs=$(nproc)
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j"$jobs"
 (cd build && ctest --output-on-failure -j"$jobs" --timeout 900)
+scripts/device-check.sh --short --build build  # lavapipe: GPU tests, gpu_bench, a render (JSON)
 
 # The sanitizer build leaves Vulkan out: lavapipe's own allocations are not ours to check.
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARAP_SANITIZE=ON \

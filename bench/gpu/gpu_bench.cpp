@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <thread>
@@ -52,19 +53,26 @@ struct Timing {
   double cpuMs = 0;   // median of the process CPU time per call
 };
 
-// f(r) for r = 0 .. reps − 1 after one warm-up call (first dispatches and page faults).
-template <class F>
-Timing timeMedian(int reps, F&& f) {
-  f(reps);
-  std::vector<double> wall, cpu;
-  for (int r = 0; r < reps; ++r) {
-    const auto t = Clock::now();
-    const double c = processCpuMs();
-    f(r);
-    cpu.push_back(processCpuMs() - c);
-    wall.push_back(msSince(t));
-  }
+// Each of `contenders` once per round, `reps` rounds after a warm-up round (first dispatches and
+// page faults): medians per contender.
+Timing median(const std::vector<double>& wall, const std::vector<double>& cpu) {
   return {median(wall), median(cpu)};
+}
+std::vector<Timing> timeInterleaved(int reps,
+                                    const std::vector<std::function<void()>>& contenders) {
+  for (const auto& f : contenders) f();
+  std::vector<std::vector<double>> wall(contenders.size()), cpu(contenders.size());
+  for (int r = 0; r < reps; ++r)
+    for (std::size_t c = 0; c < contenders.size(); ++c) {
+      const auto t = Clock::now();
+      const double start = processCpuMs();
+      contenders[c]();
+      cpu[c].push_back(processCpuMs() - start);
+      wall[c].push_back(msSince(t));
+    }
+  std::vector<Timing> out;
+  for (std::size_t c = 0; c < contenders.size(); ++c) out.push_back(median(wall[c], cpu[c]));
+  return out;
 }
 
 // The same work as the local step, one vertex after the other on one thread, with plain loops
@@ -107,30 +115,42 @@ void scalarLocalStep(const arap::ArapModel& model, const arap::Positions& q, ara
   }
 }
 
-nlohmann::json iterations(const arap::ArapModel& model, arap::LocalStep& step,
+// Whole local/global iterations of the bend with each step, the two deformers taking turns so
+// that both see the same load. Plain iterations (no acceleration): an accelerated step refused
+// on one side and not on the other would make the two runs do different work.
+nlohmann::json iterations(const arap::ArapModel& model, arap::LocalStep& gpu, arap::LocalStep& cpu,
                           const std::shared_ptr<const arap::System>& system,
                           const arap::Constraints& constraints, int count) {
-  arap::Deformer deformer(model, step);
-  deformer.setSystem(system, constraints);
-  deformer.iterate();  // warm-up
-  deformer.resetPose();
-  std::vector<double> local, global, total, cpu;
-  double energy = 0;
-  for (int k = 0; k < count; ++k) {
-    auto t = Clock::now();
-    const double c = processCpuMs();
-    auto stats = deformer.iterate();
-    cpu.push_back(processCpuMs() - c);
-    total.push_back(msSince(t));
-    local.push_back(stats.localMs);
-    global.push_back(stats.globalMs);
-    energy = stats.energy;
+  arap::DeformerOptions plain;
+  plain.acceleration = arap::Acceleration::None;
+  arap::Deformer onGpu(model, gpu, plain), onCpu(model, cpu, plain);
+  arap::Deformer* deformers[] = {&onGpu, &onCpu};
+  for (arap::Deformer* d : deformers) {
+    d->setSystem(system, constraints);
+    d->iterate();  // warm-up
+    d->resetPose();
   }
-  return {{"local_ms", median(local)},
-          {"global_ms", median(global)},
-          {"iteration_ms", median(total)},
-          {"iteration_process_cpu_ms", median(cpu)},
-          {"energy_after", energy}};
+  std::vector<double> local[2], global[2], total[2], cpuTime[2];
+  double energy[2] = {};
+  for (int k = 0; k < count; ++k)
+    for (int d = 0; d < 2; ++d) {
+      const auto t = Clock::now();
+      const double c = processCpuMs();
+      const auto stats = deformers[d]->iterate();
+      cpuTime[d].push_back(processCpuMs() - c);
+      total[d].push_back(msSince(t));
+      local[d].push_back(stats.localMs);
+      global[d].push_back(stats.globalMs);
+      energy[d] = stats.energy;
+    }
+  nlohmann::json out;
+  for (int d = 0; d < 2; ++d)
+    out[d == 0 ? "gpu" : "cpu"] = {{"local_ms", median(local[d])},
+                                   {"global_ms", median(global[d])},
+                                   {"iteration_ms", median(total[d])},
+                                   {"iteration_process_cpu_ms", median(cpuTime[d])},
+                                   {"energy_after", energy[d]}};
+  return out;
 }
 
 }  // namespace
@@ -208,7 +228,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "error: %s\n", system.error().message.c_str());
       return 2;
     }
-    arap::Deformer warm(model, *cpu);
+    arap::DeformerOptions plain;
+    plain.acceleration = arap::Acceleration::None;
+    arap::Deformer warm(model, *cpu, plain);
     warm.setSystem(system.value(), bend.constraints);
     // Two consecutive iterations' poses, fitted in turn: each fit is warm-started from
     // rotations one iteration away, as in a deformation.
@@ -222,17 +244,24 @@ int main(int argc, char** argv) {
     arap::Rotations rot;
     double energy = 0;
     std::vector<engine::GpuLocalStepTimings> phases;
-    const Timing gpuMs = timeMedian(reps, [&](int r) { gpu.value()->fit(pose(r), {&rhs}); });
-    const Timing gpuEnergyMs = timeMedian(reps, [&](int r) {
-      gpu.value()->fit(pose(r), {&rhs, nullptr, &energy});
-      phases.push_back(gpu.value()->lastTimings());
-    });
-    const Timing cpuMs = timeMedian(reps, [&](int r) { cpu->fit(pose(r), {&rhs}); });
-    const Timing cpuEnergyMs = timeMedian(reps, [&](int r) {
-      cpu->fit(pose(r), {&rhs, nullptr, &energy});
-    });
-    const Timing scalarMs = timeMedian(std::max(3, reps / 4),
-                                       [&](int r) { scalarLocalStep(model, pose(r), rot, rhs); });
+    // Interleaved, so that both backends see the same load on a shared machine; each step
+    // object still gets the two poses in turn (its own count of calls picks the pose).
+    int gpuCalls = 0, cpuCalls = 0;
+    const std::vector<Timing> timed =
+        timeInterleaved(reps, {[&] { gpu.value()->fit(pose(gpuCalls++), {&rhs}); },
+                               [&] {
+                                 gpu.value()->fit(pose(gpuCalls++), {&rhs, nullptr, &energy});
+                                 phases.push_back(gpu.value()->lastTimings());
+                               },
+                               [&] { cpu->fit(pose(cpuCalls++), {&rhs}); },
+                               [&] {
+                                 cpu->fit(pose(cpuCalls++), {&rhs, nullptr, &energy});
+                               }});
+    const Timing &gpuMs = timed[0], &gpuEnergyMs = timed[1], &cpuMs = timed[2],
+                 &cpuEnergyMs = timed[3];
+    int scalarCalls = 0;
+    const Timing scalarMs = timeInterleaved(
+        std::max(3, reps / 4), {[&] { scalarLocalStep(model, pose(scalarCalls++), rot, rhs); }})[0];
 
     auto phase = [&](double engine::GpuLocalStepTimings::*field) {
       std::vector<double> v;
@@ -267,9 +296,8 @@ int main(int argc, char** argv) {
     m["speedup_gpu_vs_cpu"] = cpuMs.wallMs / gpuMs.wallMs;
     m["factorize_ms"] = system.value()->factorizeMs();
     m["solver"] = system.value()->solverName();
-    m["iteration"] = {
-        {"gpu", iterations(model, *gpu.value(), system.value(), bend.constraints, iterationCount)},
-        {"cpu", iterations(model, *cpu, system.value(), bend.constraints, iterationCount)}};
+    m["iteration"] =
+        iterations(model, *gpu.value(), *cpu, system.value(), bend.constraints, iterationCount);
     out["meshes"].push_back(m);
   }
   std::cout << out.dump(2) << "\n";

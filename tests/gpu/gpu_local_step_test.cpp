@@ -492,7 +492,8 @@ TEST_F(GpuLocalStepTest, SrArapDeformationsMatchTheCpu) {
     ASSERT_TRUE(gpu);
     // Plain iterations: an accelerated step taken on one side and refused on the other (their
     // energies differ in float) would part the two histories; this compares the local steps.
-    const arap::DeformerOptions plain{.acceleration = arap::Acceleration::None};
+    arap::DeformerOptions plain;
+    plain.acceleration = arap::Acceleration::None;
     arap::Deformer onCpu(model, *cpu, plain), onGpu(model, *gpu, plain);
     ASSERT_TRUE(onCpu.setConstraints(spokes.scenario.constraints).ok());
     onGpu.setSystem(onCpu.system(), spokes.scenario.constraints);
