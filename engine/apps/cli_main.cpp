@@ -1,6 +1,7 @@
 // The `arap` command-line tool: deform, check, render, bench, edit.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <string_view>
@@ -102,6 +103,13 @@ void addTraceOption(CLI::App* cmd, std::string& path) {
 
 int runTraced(const std::string& path, const char* name, const std::function<int()>& run) {
   if (path.empty()) return run();
+  // A trace that could not be written is found out before a long run, not after it.
+  const std::filesystem::path target(path);
+  if (auto ok = arap::checkDestination(target); !ok)
+    return badInput("--trace: " + ok.error().message);
+  if (const auto folder = target.parent_path();
+      !folder.empty() && !std::filesystem::is_directory(folder))
+    return badInput("--trace " + path + ": no folder " + folder.string());
   arap::trace::start();
   int status = 0;
   {

@@ -1,5 +1,9 @@
 // `arap render` from the outside: bad input exits 2 with one error line; a good one writes a PNG.
+#include <set>
+#include <string>
+
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "arap/test_support.hpp"
 #include "engine/gpu/context.hpp"
@@ -54,6 +58,36 @@ TEST(CliRender, ScenarioToPng) {
   ASSERT_TRUE(image.ok());
   EXPECT_EQ(image->width, 160u);
   EXPECT_EQ(image->height, 100u);
+}
+
+// --trace: CPU spans and the GPU passes on a track of their own; an unwritable trace is bad
+// input found before the run.
+TEST(CliRender, TraceHoldsCpuSpansAndGpuPasses) {
+  ARAP_REQUIRE_SHARED();
+  if (!haveVulkanDevice()) GTEST_SKIP() << "no Vulkan device";
+  test::TempDir dir;
+  const auto mesh = (test::sharedDir() / "meshes" / "bar1.obj").string();
+  const auto trace = dir / "trace.json";
+  const auto r = test::runCli("render '" + mesh + "' --width 64 --height 40 --timings 2 -o '" +
+                              (dir / "x.png").string() + "' --trace '" + trace.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto doc = nlohmann::json::parse(test::readText(trace));
+  std::set<std::string> names;
+  int gpuTrack = -1;
+  for (const auto& e : doc.at("traceEvents")) {
+    if (e.at("ph") == "X") names.insert(e.at("name").get<std::string>());
+    if (e.at("ph") == "M" && e.at("name") == "thread_name" && e.at("args").at("name") == "GPU")
+      gpuTrack = e.at("tid");
+  }
+  for (const char* name :
+       {"render", "load", "frame", "record passes", "GPU frame", "scene", "ssao", "composite"})
+    EXPECT_TRUE(names.count(name)) << name;
+  EXPECT_GE(gpuTrack, 0);
+
+  const auto bad = test::runCli("render '" + mesh + "' -o '" + (dir / "y.png").string() +
+                                "' --trace '" + (dir / "no" / "t.json").string() + "'");
+  EXPECT_EQ(bad.status, 2) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "y.png"));
 }
 
 }  // namespace
