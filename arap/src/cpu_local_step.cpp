@@ -5,8 +5,10 @@
 //      (warm-started from the vertex's last rotation, see closestRotationNear) and E_i;
 //   2. per vertex: b_i = ½ (R_i Σ_j w_ij e_ij + Σ_j R_j w_ij e_ij), gathering the neighbours'
 //      rotations of pass 1.
-// On igea (134k vertices, 800k one-ring entries) pass 1 reads ~40 MB and pass 2 ~80 MB, most of
-// it (positions, rotations) from the last-level cache.
+// Rest edges are recomputed from the rest positions rather than stored per entry: inside an
+// iteration the solve streams the factor (70 MB at igea, 134k vertices) through the last-level
+// cache, so what the local step reads comes from memory, and a stored edge per one-ring entry
+// (19 MB there) cost more than gathering the rest positions (3 MB) twice.
 #include <cmath>
 #include <vector>
 
@@ -42,13 +44,11 @@ class CpuLocalStep final : public LocalStep {
   explicit CpuLocalStep(const ArapModel& model) : model_(model) {
     const Topology& t = model.topology;
     const std::size_t n = t.vertexCount();
-    restEdges_.resize(t.neighbors.size());
     weightedEdgeSum_.assign(n, Vec3::Zero());
     for (std::uint32_t i = 0; i < n; ++i)
-      for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e) {
-        restEdges_[e] = row(model.rest.positions, i) - row(model.rest.positions, t.neighbors[e]);
-        weightedEdgeSum_[i] += model.edgeWeights[e] * restEdges_[e];
-      }
+      for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
+        weightedEdgeSum_[i] += model.edgeWeights[e] * (row(model.rest.positions, i) -
+                                                       row(model.rest.positions, t.neighbors[e]));
     guesses_.assign(n, Eigen::Quaterniond::Identity());
     if (model.energyType == EnergyType::SrArap) {
       previous_.resize(static_cast<Eigen::Index>(n), 9);
@@ -111,14 +111,16 @@ class CpuLocalStep final : public LocalStep {
   Mat3 spokesCovariance(std::uint32_t i, const Positions& cur) const {
     const Topology& t = model_.topology;
     const double* q = cur.data();
-    const double* e = restEdges_.data()->data();
+    const double* p = model_.rest.positions.data();
     const double* w = model_.edgeWeights.data();
     const double x = q[3 * i], y = q[3 * i + 1], z = q[3 * i + 2];
+    const double px = p[3 * i], py = p[3 * i + 1], pz = p[3 * i + 2];
     double s00 = 0, s01 = 0, s02 = 0, s10 = 0, s11 = 0, s12 = 0, s20 = 0, s21 = 0, s22 = 0;
     for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
       const std::size_t j = 3 * static_cast<std::size_t>(t.neighbors[k]);
       const double d0 = x - q[j], d1 = y - q[j + 1], d2 = z - q[j + 2];
-      const double e0 = w[k] * e[3 * k], e1 = w[k] * e[3 * k + 1], e2 = w[k] * e[3 * k + 2];
+      const double e0 = w[k] * (px - p[j]), e1 = w[k] * (py - p[j + 1]),
+                   e2 = w[k] * (pz - p[j + 2]);
       s00 += e0 * d0, s01 += e0 * d1, s02 += e0 * d2;
       s10 += e1 * d0, s11 += e1 * d1, s12 += e1 * d2;
       s20 += e2 * d0, s21 += e2 * d1, s22 += e2 * d2;
@@ -132,15 +134,16 @@ class CpuLocalStep final : public LocalStep {
   double spokesEnergy(std::uint32_t i, const Positions& cur, const Mat3& r) const {
     const Topology& t = model_.topology;
     const double* q = cur.data();
-    const double* e = restEdges_.data()->data();
+    const double* p = model_.rest.positions.data();
     const double* w = model_.edgeWeights.data();
     const double x = q[3 * i], y = q[3 * i + 1], z = q[3 * i + 2];
+    const double px = p[3 * i], py = p[3 * i + 1], pz = p[3 * i + 2];
     const double r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0), r11 = r(1, 1),
                  r12 = r(1, 2), r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2);
     double energy = 0;
     for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
       const std::size_t j = 3 * static_cast<std::size_t>(t.neighbors[k]);
-      const double e0 = e[3 * k], e1 = e[3 * k + 1], e2 = e[3 * k + 2];
+      const double e0 = px - p[j], e1 = py - p[j + 1], e2 = pz - p[j + 2];
       const double f0 = (x - q[j]) - (r00 * e0 + r01 * e1 + r02 * e2);
       const double f1 = (y - q[j + 1]) - (r10 * e0 + r11 * e1 + r12 * e2);
       const double f2 = (z - q[j + 2]) - (r20 * e0 + r21 * e1 + r22 * e2);
@@ -151,14 +154,17 @@ class CpuLocalStep final : public LocalStep {
   // b_i = Σ_j w_ij/2 (R_i + R_j) e_ij = ½ (R_i Σ_j w_ij e_ij + Σ_j R_j w_ij e_ij).
   Vec3 spokesRhs(std::uint32_t i, const Rotations& rot) const {
     const Topology& t = model_.topology;
-    const double* e = restEdges_.data()->data();
+    const double* p = model_.rest.positions.data();
     const double* w = model_.edgeWeights.data();
     const double* r = rot.data();
+    const double px = p[3 * i], py = p[3 * i + 1], pz = p[3 * i + 2];
     const Vec3 own = rotationAt(rot, i) * weightedEdgeSum_[i];
     double b0 = own[0], b1 = own[1], b2 = own[2];
     for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
-      const double* rj = r + 9 * static_cast<std::size_t>(t.neighbors[k]);
-      const double e0 = w[k] * e[3 * k], e1 = w[k] * e[3 * k + 1], e2 = w[k] * e[3 * k + 2];
+      const std::size_t j = t.neighbors[k];
+      const double* rj = r + 9 * j;
+      const double e0 = w[k] * (px - p[3 * j]), e1 = w[k] * (py - p[3 * j + 1]),
+                   e2 = w[k] * (pz - p[3 * j + 2]);
       b0 += rj[0] * e0 + rj[1] * e1 + rj[2] * e2;
       b1 += rj[3] * e0 + rj[4] * e1 + rj[5] * e2;
       b2 += rj[6] * e0 + rj[7] * e1 + rj[8] * e2;
@@ -233,7 +239,6 @@ class CpuLocalStep final : public LocalStep {
   }
 
   const ArapModel& model_;
-  std::vector<Vec3> restEdges_;              // aligned with topology.neighbors: p_i − p_j
   std::vector<Vec3> weightedEdgeSum_;        // #V: Σ_j w_ij e_ij
   std::vector<Eigen::Quaterniond> guesses_;  // #V: each vertex's last rotation
   Rotations previous_;                       // sr_arap: the last fit's rotations (#V by 9)

@@ -106,6 +106,7 @@ void Deformer::gatherFree() {
 
 void Deformer::solvePlain(IterationStats& stats) {
   // G(x_k) = L_ff⁻¹ (b_f − L_fc x_c), from the fit of x_k.
+  trace::Scope span("global step", "solve");
   const auto phase = Clock::now();
   const auto& vertices = system_->freeVertices();
   b_.resize(static_cast<Eigen::Index>(vertices.size()), 3);
@@ -154,7 +155,11 @@ IterationStats Deformer::iterate() {
   bool accepted = false;
   if (options_.acceleration == Acceleration::Anderson) {
     auto phase = Clock::now();
-    const bool have = anderson_->extrapolate(free_, image_, extrapolated_);
+    bool have = false;
+    {
+      trace::Scope span("acceleration", "solve");
+      have = anderson_->extrapolate(free_, image_, extrapolated_);
+    }
     stats.accelMs = msSince(phase);
     if (have && extrapolated_.allFinite()) {
       if (guardByResidual) {

@@ -13,6 +13,8 @@
 #include <mutex>
 #include <string>
 
+#include "arap/trace.hpp"
+
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #ifdef ARAP_HAVE_CHOLMOD
@@ -246,6 +248,7 @@ LowerColumns fullLaplacianPattern(const Topology& t) {
 }  // namespace
 
 std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, OrderingMethod method) {
+  trace::Scope span("ordering", "solve");
   auto ordering = std::make_shared<Ordering>();
   ordering->method = "none";
 #ifdef ARAP_HAVE_CHOLMOD
@@ -298,6 +301,7 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
                                                     std::span<const std::uint8_t> constrained,
                                                     SolverKind kind,
                                                     std::shared_ptr<const Ordering> ordering) {
+  trace::Scope span("factorize", "solve");
   const auto start = std::chrono::steady_clock::now();
   const Topology& t = model.topology;
   const std::size_t n = t.vertexCount();

@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include "arap/mesh_io.hpp"
 #include "arap/session.hpp"
+#include "arap/trace.hpp"
 
 namespace app {
 
@@ -16,6 +18,7 @@ arap::Result<Backend> parseBackend(const std::string& name) {
 }
 
 arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
+  std::optional<arap::trace::Scope> loading(std::in_place, "load", "io");
   auto scenario = arap::loadScenario(options.scenarioPath);
   if (!scenario) return scenario.error();
   auto meshPath = arap::resolveMeshPath(*scenario, options.scenarioPath, options.meshRoot);
@@ -25,6 +28,7 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   if (auto valid = scenario->constraints.validate(mesh->vertexCount()); !valid)
     return arap::makeError(options.scenarioPath.string() + ": " + valid.error().message);
 
+  loading.reset();
   DeformResult result;
   result.scenario = std::move(*scenario);
   result.meshPath = *meshPath;
