@@ -157,7 +157,7 @@ IterationStats Deformer::iterate() {
     auto phase = Clock::now();
     bool have = false;
     {
-      trace::Scope span("acceleration", "solve");
+      trace::Scope accelerating("acceleration", "solve");
       have = anderson_->extrapolate(free_, image_, extrapolated_);
     }
     stats.accelMs = msSince(phase);
