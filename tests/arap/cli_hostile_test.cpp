@@ -240,9 +240,10 @@ TEST(CliHostile, NonFiniteOutcomesNameTheScenarioField) {
   test::writeText(c.dir / "far.obj",
                   "v 0 0 0\nv 1e300 0 0\nv 0 1e300 0\nv 0 0 1e300\nf 1 2 3\nf 1 3 4\nf 1 4 2\n"
                   "f 2 4 3\n");
+  // (A few iterations: left to converge, the solver iterates on NaN energies until its cap.)
   test::writeText(c.scenario, R"({"mesh":"far.obj","fixed":[0],"handles":[{"vertices":[1]}]})");
-  r = run(c.deform("-o " + q(c.dir / "far_out.obj")));
-  EXPECT_EQ(r.status, 2) << r.err;
+  r = run(c.deform("--iterations 3 -o " + q(c.dir / "far_out.obj")));
+  expectOneErrorLine(r, "handles[0] puts vertex 1 at a target too far out (beyond 1e100)");
   EXPECT_EQ(r.err.find("far_out.obj"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(c.dir / "far_out.obj"));
 }
