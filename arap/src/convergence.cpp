@@ -6,11 +6,6 @@
 
 namespace arap {
 
-namespace {
-// RMS steps below this fraction of the diagonal are round-off in double precision.
-constexpr double kRoundOff = 1e-14;
-}  // namespace
-
 void ConvergenceMonitor::reset() {
   count_ = 0;
   passed_ = 0;
@@ -29,7 +24,7 @@ bool ConvergenceMonitor::add(double residual) {
     const double rate = earlier > 0 ? std::pow(residual / earlier, 1.0 / span) : 0.0;
     if (rate < 1) estimate_ = residual / (1 - rate);
   }
-  const bool pass = tolerance_ > 0 && (estimate_ <= tolerance_ || residual <= kRoundOff);
+  const bool pass = tolerance_ > 0 && (estimate_ <= tolerance_ || residual <= roundOff_);
   passed_ = pass ? passed_ + 1 : 0;
   converged_ = passed_ >= 2 && count_ >= 3;
   return converged_;

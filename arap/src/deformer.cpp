@@ -1,5 +1,6 @@
 #include "arap/deformer.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <chrono>
 #include <cmath>
@@ -38,6 +39,7 @@ Deformer::Deformer(const ArapModel& model, LocalStep& local, DeformerOptions opt
       monitor_(options.tolerance) {
   const double d = boundingBoxDiagonal(model.rest.positions);
   diagonal_ = d > 0 ? d : 1.0;
+  monitor_.setRoundOff(std::max(1e-14, local.precision()));
 }
 
 Deformer::~Deformer() = default;

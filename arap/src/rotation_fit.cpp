@@ -116,17 +116,13 @@ Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& s, Eigen::Quaterniond
     const Eigen::Matrix3d n = s * r;
     const double trace = n.trace();
     const double h0 = n(1, 2) - n(2, 1), h1 = n(2, 0) - n(0, 2), h2 = n(0, 1) - n(1, 0);
-    // The gradient is the skew part of N: at the maximum N is symmetric. Under 1e-12 of tr N
-    // the last step (quadratic convergence) has already taken the rotation to round-off.
-    if (h0 * h0 + h1 * h1 + h2 * h2 <= 1e-24 * trace * trace && trace > 0) {
-      guess = Eigen::Quaterniond(w, x, y, z);
-      return r;
-    }
     const double a00 = trace - n(0, 0), a11 = trace - n(1, 1), a22 = trace - n(2, 2);
     const double a01 = -0.5 * (n(0, 1) + n(1, 0)), a02 = -0.5 * (n(0, 2) + n(2, 0)),
                  a12 = -0.5 * (n(1, 2) + n(2, 1));
     // Positive definite by Sylvester's criterion, with a margin for round-off; otherwise the
     // guess is outside the basin of the maximum (or S is degenerate): take the robust path.
+    // Checked before the gradient: a zero gradient is also found at the saddles and the minimum
+    // (from the identity on a mirrored pose, say), and only the maximum has a definite H.
     const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22,
                  c02 = a01 * a12 - a02 * a11;
     const double det = a00 * c00 + a01 * c01 + a02 * c02;
@@ -134,6 +130,12 @@ Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& s, Eigen::Quaterniond
     if (!(trace > 0) || !(a00 > tol) || !(a00 * a11 - a01 * a01 > tol * tol) ||
         !(det > tol * tol * tol))
       break;
+    // The gradient is the skew part of N: at the maximum N is symmetric. Under 1e-12 of tr N
+    // the last step (quadratic convergence) has already taken the rotation to round-off.
+    if (h0 * h0 + h1 * h1 + h2 * h2 <= 1e-24 * trace * trace) {
+      guess = Eigen::Quaterniond(w, x, y, z);
+      return r;
+    }
     const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12,
                  c22 = a00 * a11 - a01 * a01;
     const double inv = 1.0 / det;

@@ -1,5 +1,6 @@
 #include "arap/session.hpp"
 
+#include <cmath>
 #include <exception>
 #include <utility>
 
@@ -205,7 +206,11 @@ void Session::run() {
       if (canIterate) {
         const IterationStats stats = deformer_.iterate();
         ++iterations;
-        const bool done = deformer_.converged() ||
+        if (!std::isfinite(stats.residual) || !std::isfinite(stats.energy))
+          error =
+              "the solve did not stay finite (targets or coordinates too large for double "
+              "precision?)";
+        const bool done = !error.empty() || deformer_.converged() ||
                           (options.maxIterations > 0 && iterations >= options.maxIterations);
         publish(&stats, done, false);
       } else {

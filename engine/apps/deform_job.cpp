@@ -27,6 +27,8 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   if (!mesh) return mesh.error();
   if (auto valid = scenario->constraints.validate(mesh->vertexCount()); !valid)
     return arap::makeError(options.scenarioPath.string() + ": " + valid.error().message);
+  if (auto targets = scenario->constraints.validateTargets(mesh->positions); !targets)
+    return arap::makeError(options.scenarioPath.string() + ": " + targets.error().message);
 
   loading.reset();
   DeformResult result;
@@ -46,8 +48,6 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
 
   auto choice = makeLocalStep(options.backend, model, options.deviceName);
   if (!choice) return choice.error();
-  if (!choice->reason.empty() && options.backend == Backend::Auto && options.progress)
-    std::fprintf(stderr, "backend: using the CPU local step (%s)\n", choice->reason.c_str());
   result.backend = choice->name;
 
   result.acceleration = options.acceleration;
@@ -88,6 +88,9 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
     result.deformed = model.rest.positions;
     result.scenario.constraints.applyTargets(model.rest.positions, result.deformed);
   }
+  // Said once the run has succeeded, so that a failure prints its error line alone.
+  if (!choice->reason.empty() && options.backend == Backend::Auto && options.progress)
+    std::fprintf(stderr, "backend: using the CPU local step (%s)\n", choice->reason.c_str());
   // The reported energy is always computed in double on the CPU, whatever the backend.
   result.energy = result.backend == "cpu" && !result.iterations.empty()
                       ? result.iterations.back().energy

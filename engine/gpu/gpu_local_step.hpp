@@ -61,6 +61,8 @@ class GpuLocalStep final : public arap::LocalStep {
 
   /// "gpu (<device name>)".
   std::string name() const override;
+  /// Float arithmetic on the device.
+  double precision() const override { return std::numeric_limits<float>::epsilon(); }
   /// `current` is #V by 3. Writes out.rhs, out.rotations and out.energy where set.
   void fit(const arap::Positions& current, const arap::FitRequest& out) override;
 

@@ -256,4 +256,13 @@ TEST(ClosestRotationNear, AgreesWithTheRobustFit) {
   }
 }
 
+// From the identity on a mirrored pose the gradient is zero at a saddle of tr(R S): the fit must
+// not stop there.
+TEST(ClosestRotationNear, DoesNotStopAtASaddle) {
+  const Eigen::Matrix3d s = Eigen::Vector3d(-1, -2, 3).asDiagonal();
+  Eigen::Quaterniond guess = Eigen::Quaterniond::Identity();
+  const Eigen::Matrix3d r = arap::closestRotationNear(s, guess);
+  EXPECT_NEAR((r * s).trace(), 6.0, 1e-12);  // a half turn about z
+}
+
 }  // namespace

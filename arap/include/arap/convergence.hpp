@@ -8,7 +8,8 @@
 // small step does not mean a small error: the distance to the fixed point is about
 // r_k / (1 − ρ). The rule estimates ρ from the residuals of the last five iterations,
 // ρ = (r_k / r_{k−5})^{1/5}, and stops when r_k / (1 − ρ) ≤ tolerance on two consecutive
-// iterations (or r_k has reached round-off, 1e-14), never before the third iteration. It reads
+// iterations (or r_k has reached round-off: 1e-14, or the local step's own precision when that is
+// coarser, 1.2e-7 for the GPU's float), never before the third iteration. It reads
 // the same for plain and accelerated iterations, so both stop at the same distance from the
 // solution.
 #include <array>
@@ -26,6 +27,9 @@ class ConvergenceMonitor {
   explicit ConvergenceMonitor(double tolerance = kDefaultTolerance) : tolerance_(tolerance) {}
 
   void setTolerance(double tolerance) { tolerance_ = tolerance; }
+  /// Residuals at or below this count as converged (round-off of the arithmetic; 1e-14 unless
+  /// raised, e.g. for a local step in float).
+  void setRoundOff(double roundOff) { roundOff_ = roundOff; }
   double tolerance() const { return tolerance_; }
   /// Starts over (the problem changed).
   void reset();
@@ -39,6 +43,7 @@ class ConvergenceMonitor {
  private:
   static constexpr int kRateSpan = 5;
   double tolerance_;
+  double roundOff_ = 1e-14;
   std::array<double, kRateSpan + 1> history_{};  // ring of the last residuals
   int count_ = 0;
   int passed_ = 0;  // consecutive iterations under the tolerance

@@ -1,6 +1,7 @@
 #pragma once
 // The local step: fit a rotation per vertex to the current positions, then form the right-hand
 // side of the global step. CPU and GPU implementations share this interface.
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -31,6 +32,10 @@ class LocalStep {
   ///   spokes_and_rims: b_i = Σ_{f∋i} Σ_{j∈f, j≠i} c^f_ij/3 (R_a + R_b + R_c)(p_i − p_j)
   /// where p are rest positions and a, b, c the corners of f.
   virtual void fit(const Positions& current, const FitRequest& out) = 0;
+  /// The unit round-off of the arithmetic the step computes in (double: 2.2e-16, float:
+  /// 1.2e-7). The stopping rule takes fixed-point residuals below it, as a fraction of the
+  /// bounding-box diagonal, for noise: a float step cannot settle any closer.
+  virtual double precision() const { return std::numeric_limits<double>::epsilon(); }
 };
 
 /// The reference implementation: covariance, 3×3 SVD and R_i = V Uᵀ with the reflection case
