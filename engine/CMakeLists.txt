@@ -1,10 +1,8 @@
 # Vulkan layer (gpu/), renderer (render/), editor (ui/) and the executables (apps/).
 if(ARAP_HAVE_VULKAN)
   include(Shaders)
-  foreach(part gpu render ui)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
-      add_subdirectory(${part})
-    endif()
-  endforeach()
+  add_subdirectory(gpu)
+  add_subdirectory(render)
+  add_subdirectory(ui)
 endif()
 add_subdirectory(apps)

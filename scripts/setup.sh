@@ -9,6 +9,7 @@ packages=(
   libglfw3-dev libglm-dev libimgui-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth
+  fonts-dejavu-core
   clang libclang-rt-14-dev
 )
 sudo=""

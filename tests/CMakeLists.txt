@@ -13,8 +13,9 @@ target_include_directories(arap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(arap_tests arap)
 gtest_discover_tests(arap_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+# Each part's tests where its library was built (the Vulkan parts need a Vulkan SDK).
 foreach(part gpu render ui)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt AND TARGET arap_${part})
+  if(TARGET arap_${part})
     add_subdirectory(${part})
   endif()
 endforeach()

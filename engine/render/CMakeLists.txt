@@ -1,6 +1,11 @@
+# Camera math alone (no Vulkan): shared with the window-free editor core.
+add_library(arap_camera STATIC camera.cpp)
+target_include_directories(arap_camera PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(arap_camera PUBLIC arap_core glm::glm PRIVATE arap_warnings)
+target_compile_definitions(arap_camera PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
+
 # The renderer: mesh pass with MSAA, SSAO + blur, composite; offscreen readback and PNG.
 add_library(arap_render STATIC
-  camera.cpp
   image.cpp
   offscreen.cpp
   png.cpp
@@ -9,7 +14,7 @@ add_library(arap_render STATIC
   renderer_setup.cpp)
 target_include_directories(arap_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(arap_render
-  PUBLIC arap_gpu glm::glm PkgConfig::STB
+  PUBLIC arap_gpu arap_camera glm::glm PkgConfig::STB
   PRIVATE arap_warnings)
 target_compile_definitions(arap_render PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
 target_precompile_headers(arap_render PRIVATE <vulkan/vulkan_raii.hpp>)

@@ -3,9 +3,12 @@ find_package(glfw3 3.3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
-# Window-free pieces, also linked by the unit tests.
+# Window-free pieces, also linked by the unit tests: neither GLFW nor Vulkan (keys.hpp has the
+# key codes, arap_camera the camera math).
 add_library(arap_ui_core STATIC
   camera_control.cpp
+  distortion.cpp
+  edit_session.cpp
   edit_state.cpp
   profile.cpp
   script.cpp
@@ -14,15 +17,20 @@ add_library(arap_ui_core STATIC
   tools.cpp)
 target_include_directories(arap_ui_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(arap_ui_core
-  PUBLIC arap_core arap_render glm::glm glfw nlohmann_json::nlohmann_json
+  PUBLIC arap_core arap_camera glm::glm nlohmann_json::nlohmann_json
   PRIVATE arap_warnings)
 target_compile_definitions(arap_ui_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
 
 add_library(arap_ui STATIC
   editor_app.cpp
   editor_frame.cpp
+  editor_files.cpp
   editor_input.cpp
+  file_browser.cpp
+  imgui_input.cpp
   panels.cpp
+  presenter.cpp
+  viewport_overlay.cpp
   swapchain.cpp)
 target_link_libraries(arap_ui
   PUBLIC arap_ui_core arap_render arap_gpu

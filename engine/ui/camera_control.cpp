@@ -17,16 +17,23 @@ glm::dvec3 rotateAbout(const glm::dvec3& v, const glm::dvec3& axis, double radia
 
 }  // namespace
 
-void orbit(render::Camera& camera, const glm::dvec2& delta) {
-  glm::dvec3 offset = camera.eye - camera.target;
-  const glm::dvec3 forward = glm::normalize(-offset);
+void orbit(render::Camera& camera, const glm::dvec2& delta, const glm::dvec3& pivot) {
+  const glm::dvec3 forward = glm::normalize(camera.target - camera.eye);
   const glm::dvec3 right = glm::normalize(glm::cross(forward, camera.up));
   const glm::dvec3 up = glm::cross(right, forward);
-  offset = rotateAbout(offset, up, -delta.x * kOrbitRadiansPerPixel);
-  const glm::dvec3 right2 = rotateAbout(right, up, -delta.x * kOrbitRadiansPerPixel);
-  offset = rotateAbout(offset, right2, -delta.y * kOrbitRadiansPerPixel);
-  camera.up = glm::normalize(rotateAbout(up, right2, -delta.y * kOrbitRadiansPerPixel));
-  camera.eye = camera.target + offset;
+  const double yaw = -delta.x * kOrbitRadiansPerPixel;
+  const double pitch = -delta.y * kOrbitRadiansPerPixel;
+  const glm::dvec3 right2 = rotateAbout(right, up, yaw);
+  const auto turn = [&](const glm::dvec3& v) {
+    return rotateAbout(rotateAbout(v, up, yaw), right2, pitch);
+  };
+  camera.eye = pivot + turn(camera.eye - pivot);
+  camera.target = pivot + turn(camera.target - pivot);
+  camera.up = glm::normalize(rotateAbout(up, right2, pitch));
+}
+
+void orbit(render::Camera& camera, const glm::dvec2& delta) {
+  orbit(camera, delta, camera.target);
 }
 
 void pan(render::Camera& camera, const glm::dvec2& delta) {
@@ -37,16 +44,25 @@ void pan(render::Camera& camera, const glm::dvec2& delta) {
   camera.target += shift;
 }
 
+void zoom(render::Camera& camera, double steps, const glm::dvec3& focus) {
+  const double scale = std::pow(0.85, steps);
+  camera.eye = focus + (camera.eye - focus) * scale;
+  camera.target = focus + (camera.target - focus) * scale;
+}
+
 void zoom(render::Camera& camera, double steps) {
-  const glm::dvec3 offset = camera.eye - camera.target;
-  camera.eye = camera.target + offset * std::pow(0.85, steps);
+  zoom(camera, steps, camera.target);
 }
 
 void fitDepthRange(render::Camera& camera, const render::Bounds& bounds) {
-  const double distance = glm::length(bounds.center() - camera.eye);
+  // Depth along the view direction, not distance: after a pan or a zoom towards the cursor
+  // the sphere is off the axis, and its nearest point is closer along the axis than its
+  // centre's distance suggests.
+  const glm::dvec3 forward = glm::normalize(camera.target - camera.eye);
+  const double depth = glm::dot(bounds.center() - camera.eye, forward);
   const double radius = std::max(bounds.radius(), 1e-9);
-  camera.farZ = distance + 1.5 * radius;
-  camera.nearZ = std::max(distance - 1.5 * radius, camera.farZ * 1e-4);
+  camera.farZ = std::max(depth + 1.5 * radius, radius);
+  camera.nearZ = std::max(depth - 1.5 * radius, camera.farZ * 1e-4);
 }
 
 glm::dvec3 onViewPlane(const render::Camera& camera, const glm::dvec2& pixel,

@@ -5,25 +5,11 @@
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
-#include <backends/imgui_impl_glfw.h>
-#include <backends/imgui_impl_vulkan.h>
 #include <imgui.h>
 
-#include "arap/mesh_io.hpp"
-#include "arap/scenario.hpp"
 #include "arap/trace.hpp"
 
 namespace engine::ui {
-
-namespace {
-
-std::string lowerExtension(const std::filesystem::path& p) {
-  std::string ext = p.extension().string();
-  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
-}  // namespace
 
 GlfwSession::GlfwSession() {
   if (!glfwInit()) throw std::runtime_error("GLFW could not start (is DISPLAY set?)");
@@ -34,16 +20,18 @@ GlfwSession::~GlfwSession() {
 void WindowDeleter::operator()(GLFWwindow* window) const {
   glfwDestroyWindow(window);
 }
-ImGuiSession::~ImGuiSession() {
-  if (vulkan) ImGui_ImplVulkan_Shutdown();
-  if (glfw) ImGui_ImplGlfw_Shutdown();
-  if (context) ImGui::DestroyContext();
+ImGuiContextOwner::~ImGuiContextOwner() {
+  if (created) ImGui::DestroyContext();
 }
 
-EditorApp::EditorApp(const EditorOptions& options) : options_(options) {}
+EditorApp::EditorApp(const EditorOptions& options)
+    : options_(options), session_([this](const arap::ArapModel& model, const std::string& backend) {
+        return makeLocalStep(model, backend);
+      }) {}
 
 EditorApp::~EditorApp() {
-  if (context_) context_->device().waitIdle();
+  // The GPU step and the mesh's buffers may still be read by the last frame.
+  if (presenter_) presenter_->context().device().waitIdle();
 }
 
 arap::Result<void> EditorApp::init() {
@@ -60,61 +48,74 @@ arap::Result<void> EditorApp::init() {
   recorded_.width = options_.width;
   recorded_.height = options_.height;
   recorded_.hasWindowSize = true;
-  if (auto r = loadInput(); !r) return r;
-  if (auto r = createWindowAndDevice(); !r) return r;
-  renderMesh_ = std::make_unique<render::RenderMesh>(*renderer_, model_->rest);
-  panels_.backend = options_.backend == "gpu" ? 1 : 0;
-  if (auto r = makeSolver(options_.backend); !r) return r;
-  solver_->setConstraints(toConstraints(state_, model_->rest.vertexCount()));
-  if (script_) solver_->poll(true);
-  recreateSwapchain();
+  std::optional<Document> doc;
+  {
+    arap::trace::Scope load("load", "load");
+    auto read = readDocument(options_.input, options_.meshRoot);
+    if (!read) return read.error();
+    doc = std::move(read.value());
+  }
+  if (auto r = createWindow(); !r) return r;
+  PresenterOptions po;
+  po.validation = options_.validation;
+  po.vsync = vsync();
+  auto presenter = Presenter::create(window_.get(), po);
+  if (!presenter) return presenter.error();
+  presenter_ = std::move(presenter.value());
+
+  // The mesh on the device first: a GPU local step made by the session works on it.
+  renderMesh_ = std::make_unique<render::RenderMesh>(presenter_->renderer(), doc->mesh);
+  if (auto r = session_.open(std::move(*doc), options_.backend); !r) {
+    if (options_.backend == "gpu") return r;
+    setStatus(r.error().message, true);
+  }
+  attachStep();
+  panels_.backend = gpuStep_ ? 1 : 0;
+  panels_.energy = int(session_.model().energyType);
+  panels_.weights = int(session_.model().weightType);
+  if (script_) session_.solver().poll(true);
+  const vk::Extent2D extent = presenter_->extent();
+  camera_.width = extent.width;
+  camera_.height = extent.height;
   initImGui();
   homeView();
-  profile_.backend = local_->name();
-  profile_.device = context_->deviceName();
+  profile_.mesh = session_.meshPath().string();
+  profile_.backend = session_.localStep().name();
+  profile_.device = presenter_->context().deviceName();
   profile_.iterationsPerFrame = options_.iterationsPerFrame;
+  profile_.width = extent.width;
+  profile_.height = extent.height;
   return {};
 }
 
-arap::Result<void> EditorApp::loadInput() {
-  arap::trace::Scope scope("load", "load");
-  arap::Mesh mesh;
-  arap::EnergyType energy = arap::EnergyType::Spokes;
-  arap::WeightType weights = arap::WeightType::Cotan;
-  std::optional<arap::Constraints> constraints;
-  if (options_.input.empty()) {
-    mesh = arap::makeTube();
-    meshPath_ = "tube.obj";
-  } else if (lowerExtension(options_.input) == ".json") {
-    auto scenario = arap::loadScenario(options_.input);
-    if (!scenario) return scenario.error();
-    auto path = arap::resolveMeshPath(*scenario, options_.input, options_.meshRoot);
-    if (!path) return path.error();
-    auto read = arap::readMesh(*path);
-    if (!read) return read.error();
-    mesh = std::move(read.value());
-    if (auto v = scenario->constraints.validate(mesh.vertexCount()); !v) return v.error();
-    energy = scenario->energy;
-    weights = scenario->weights;
-    constraints = scenario->constraints;
-    meshPath_ = std::filesystem::absolute(*path);
-  } else {
-    auto read = arap::readMesh(options_.input);
-    if (!read) return read.error();
-    mesh = std::move(read.value());
-    meshPath_ = std::filesystem::absolute(options_.input);
+arap::Result<std::unique_ptr<arap::LocalStep>> EditorApp::makeLocalStep(
+    const arap::ArapModel& model, const std::string& backend) {
+  gpuStep_ = nullptr;
+  if (backend == "gpu" || backend == "auto") {
+    auto gpu = GpuLocalStep::create(presenter_->context(), model);
+    if (gpu) {
+      gpuStep_ = gpu.value().get();
+      return std::unique_ptr<arap::LocalStep>(std::move(gpu.value()));
+    }
+    if (backend == "gpu") return gpu.error();
+    std::fprintf(stderr, "edit: GPU local step unavailable (%s); using the CPU\n",
+                 gpu.error().message.c_str());
   }
-  profile_.mesh = meshPath_.string();
-  panels_.energy = int(energy);
-  panels_.weights = int(weights);
-  model_ = std::make_unique<arap::ArapModel>(arap::buildModel(std::move(mesh), weights, energy));
-  if (constraints) state_ = fromConstraints(*constraints, model_->rest.vertexCount());
-  return {};
+  return arap::makeCpuLocalStep(model);
 }
 
-arap::Result<void> EditorApp::createWindowAndDevice() {
+void EditorApp::detachStep() {
+  presenter_->context().device().waitIdle();
+  distortionStep_.reset();
+}
+
+void EditorApp::attachStep() {
+  poseDirty_ = flagsDirty_ = true;
+  profile_.backend = session_.localStep().name();
+}
+
+arap::Result<void> EditorApp::createWindow() {
   glfw_.emplace();
-  if (!glfwVulkanSupported()) return arap::makeError("GLFW finds no Vulkan loader");
   glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
   glfwWindowHint(GLFW_RESIZABLE, script_ ? GLFW_FALSE : GLFW_TRUE);
   window_.reset(
@@ -126,92 +127,30 @@ arap::Result<void> EditorApp::createWindowAndDevice() {
   glfwSetCursorPosCallback(window_.get(), cursorCallback);
   glfwSetScrollCallback(window_.get(), scrollCallback);
   glfwSetCharCallback(window_.get(), charCallback);
-
-  gpu::ContextOptions options;
-  options.validation = options_.validation;
-  std::uint32_t count = 0;
-  const char** extensions = glfwGetRequiredInstanceExtensions(&count);
-  for (std::uint32_t i = 0; i < count; ++i) options.instanceExtensions.emplace_back(extensions[i]);
-  options.deviceExtensions.emplace_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
-  auto context = gpu::Context::create(options);
-  if (!context) return context.error();
-  context_ = std::move(context.value());
-
-  VkSurfaceKHR surface = VK_NULL_HANDLE;
-  if (glfwCreateWindowSurface(*context_->instance(), window_.get(), nullptr, &surface) !=
-      VK_SUCCESS)
-    return arap::makeError("could not create a Vulkan surface for the window");
-  surface_ = vk::raii::SurfaceKHR(context_->instance(), surface);
-  if (!context_->physicalDevice().getSurfaceSupportKHR(context_->queueFamily(), *surface_))
-    return arap::makeError(context_->deviceName() + " cannot present to this window");
-  surfaceFormat_ = chooseSurfaceFormat(context_->physicalDevice(), *surface_);
-
-  render::RendererOptions ro;
-  ro.outputFormat = surfaceFormat_.format;
-  ro.outputLayout = vk::ImageLayout::ePresentSrcKHR;
-  ro.framesInFlight = 1;
-  renderer_ = std::make_unique<render::Renderer>(*context_, ro);
-
-  const auto& device = context_->device();
-  commandPool_ = vk::raii::CommandPool(
-      device, {vk::CommandPoolCreateFlagBits::eResetCommandBuffer, context_->queueFamily()});
-  commandBuffer_ = std::move(
-      vk::raii::CommandBuffers(device, {*commandPool_, vk::CommandBufferLevel::ePrimary, 1})[0]);
-  imageAvailable_ = vk::raii::Semaphore(device, vk::SemaphoreCreateInfo{});
-  inFlight_ = vk::raii::Fence(device, {vk::FenceCreateFlagBits::eSignaled});
-  return {};
-}
-
-arap::Result<void> EditorApp::makeSolver(const std::string& backend) {
-  solver_.reset();
-  gpuStep_ = nullptr;
-  local_.reset();
-  if (backend == "gpu" || backend == "auto") {
-    auto gpu = GpuLocalStep::create(*context_, *model_);
-    if (gpu) {
-      gpuStep_ = gpu.value().get();
-      local_ = std::move(gpu.value());
-    } else if (backend == "gpu") {
-      return gpu.error();
-    } else {
-      std::fprintf(stderr, "edit: GPU local step unavailable (%s); using the CPU\n",
-                   gpu.error().message.c_str());
-    }
-  }
-  if (!local_) local_ = arap::makeCpuLocalStep(*model_);
-  solver_ = std::make_unique<SolverDriver>(*model_, *local_);
-  poseDirty_ = true;
+  glfwSetDropCallback(window_.get(), dropCallback);
   return {};
 }
 
 void EditorApp::initImGui() {
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
-  imgui_.context = true;
-  ImGui::GetIO().IniFilename = nullptr;  // layout is fixed; no imgui.ini beside the user's files
+  imgui_.created = true;
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // layout is fixed; no imgui.ini beside the user's files
   ImGui::StyleColorsDark();
-  ImGui_ImplGlfw_InitForVulkan(window_.get(), false);
-  imgui_.glfw = true;
-
-  const std::array sizes = {vk::DescriptorPoolSize{vk::DescriptorType::eCombinedImageSampler, 16}};
-  imguiPool_ = vk::raii::DescriptorPool(
-      context_->device(), vk::DescriptorPoolCreateInfo{
-                              vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, 16, sizes});
-  ImGui_ImplVulkan_InitInfo info{};
-  info.Instance = *context_->instance();
-  info.PhysicalDevice = *context_->physicalDevice();
-  info.Device = *context_->device();
-  info.QueueFamily = context_->queueFamily();
-  info.Queue = *context_->queue();
-  info.DescriptorPool = *imguiPool_;
-  info.MinImageCount = 2;
-  info.ImageCount = std::max(2u, swapchain_->imageCount());
-  info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
-  ImGui_ImplVulkan_Init(&info, renderer_->finalRenderPass());
-  imgui_.vulkan = true;
-  context_->submitAndWait(
-      [](const vk::raii::CommandBuffer& cmd) { ImGui_ImplVulkan_CreateFontsTexture(*cmd); });
-  ImGui_ImplVulkan_DestroyFontUploadObjects();
+  // No GLFW backend: it would poll the OS cursor and keys, which a replay cannot drive.
+  // Every event reaches ImGui through onEvent (imgui_input.hpp), a person's and a script's.
+  ImGuiInput::configure(io);
+  io.BackendPlatformName = "arap edit";
+  io.ClipboardUserData = window_.get();
+  io.SetClipboardTextFn = [](void* window, const char* text) {
+    glfwSetClipboardString(static_cast<GLFWwindow*>(window), text);
+  };
+  io.GetClipboardTextFn = [](void* window) {
+    return glfwGetClipboardString(static_cast<GLFWwindow*>(window));
+  };
+  loadFont();
+  presenter_->initImGui();
 }
 
 bool EditorApp::vsync() const {
@@ -219,87 +158,42 @@ bool EditorApp::vsync() const {
   return options_.present == "fifo";
 }
 
-void EditorApp::recreateSwapchain() {
-  int w = 0, h = 0;
-  glfwGetFramebufferSize(window_.get(), &w, &h);
-  while ((w == 0 || h == 0) && !glfwWindowShouldClose(window_.get())) {
-    glfwWaitEvents();
-    glfwGetFramebufferSize(window_.get(), &w, &h);
-  }
-  context_->device().waitIdle();
-  auto next = std::make_unique<Swapchain>(*context_, *renderer_, *surface_, surfaceFormat_,
-                                          vk::Extent2D{std::uint32_t(w), std::uint32_t(h)}, vsync(),
-                                          swapchain_.get());
-  swapchain_ = std::move(next);
-  camera_.width = swapchain_->extent().width;
-  camera_.height = swapchain_->extent().height;
-  readback_.reset();
-}
-
 // --- ToolHost -----------------------------------------------------------------------------
 
 void EditorApp::homeView() {
-  camera_ = render::homeView(renderMesh_->restBounds(), swapchain_->extent().width,
-                             swapchain_->extent().height);
+  const vk::Extent2D extent = presenter_->extent();
+  camera_ = render::homeView(renderMesh_->restBounds(), extent.width, extent.height);
 }
 
 void EditorApp::stateChanged() {
-  solver_->setConstraints(toConstraints(state_, model_->rest.vertexCount()));
+  session_.stateChanged();
   flagsDirty_ = true;
 }
 
 void EditorApp::commit(const std::string& name, const EditState& before,
                        const arap::Positions& poseBefore) {
-  undo_.push({name, before, state_, poseBefore, solver_->positions()});
-  stateChanged();
+  session_.commit(name, before, poseBefore);
+  flagsDirty_ = true;
 }
 
 void EditorApp::undo() {
-  const EditCommand* c = undo_.undo();
-  if (!c) return;
-  state_ = c->before;
-  stateChanged();
-  solver_->restorePose(c->poseBefore);
-  poseDirty_ = true;
+  const EditCommand* c = session_.undo();
+  if (!c) return setStatus("nothing to undo");
+  setStatus("undid: " + c->name);
+  flagsDirty_ = poseDirty_ = true;
 }
 
 void EditorApp::redo() {
-  const EditCommand* c = undo_.redo();
-  if (!c) return;
-  state_ = c->after;
-  stateChanged();
-  solver_->restorePose(c->poseAfter);
-  poseDirty_ = true;
+  const EditCommand* c = session_.redo();
+  if (!c) return setStatus("nothing to redo");
+  setStatus("redid: " + c->name);
+  flagsDirty_ = poseDirty_ = true;
 }
 
 void EditorApp::resetConstraints() {
-  const EditState before = state_;
-  state_ = {};
-  if (!(state_ == before)) commit("reset constraints", before, solver_->positions());
-  solver_->resetPose();
-  poseDirty_ = true;
-}
-
-arap::Result<void> EditorApp::saveMesh(const std::filesystem::path& path) {
-  return arap::writeMesh(path, arap::Mesh{solver_->positions(), model_->rest.triangles});
-}
-
-arap::Result<void> EditorApp::saveScenario(const std::filesystem::path& path, bool markSaved) {
-  arap::Scenario s;
-  s.name = path.stem().string();
-  s.mesh = meshPath_.string();
-  s.energy = model_->energyType;
-  s.weights = model_->weightType;
-  s.constraints = toConstraints(state_, model_->rest.vertexCount());
-  if (meshPath_ == "tube.obj") {
-    // The built-in tube has no file: write it beside the scenario so `arap deform` finds it.
-    const auto meshFile = path.parent_path() / (s.name + "_mesh.obj");
-    if (auto w = arap::writeMesh(meshFile, model_->rest); !w) return w;
-    s.mesh = meshFile.filename().string();
-  }
-  auto w = arap::writeFileAtomically(path, arap::toJson(s));
-  if (w && markSaved) undo_.markSaved();
-  return w;
+  session_.resetConstraints();
+  flagsDirty_ = poseDirty_ = true;
+  setStatus("constraints and pose reset (Ctrl+Z brings the constraints back)");
 }
 
 arap::Result<void> runEditor(const EditorOptions& options) {

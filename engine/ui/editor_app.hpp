@@ -1,7 +1,8 @@
 #pragma once
-// The application context of the editor: owns the window, the Vulkan objects, the mesh, the
-// solver, the tools and the panels' state. Nothing global; GLFW callbacks reach it through the
-// window's user pointer, and replayed events call the same callbacks.
+// The editor application: wires a window (GLFW), a Presenter (Vulkan: swapchain, frames,
+// readback), an EditSession (model, local step, solver driver, undo, load and save; no window),
+// the tools and the Dear ImGui panels. Nothing global; GLFW callbacks reach it through the
+// window's user pointer, and replayed events take the same path (onEvent).
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -10,22 +11,19 @@
 #include <string>
 #include <vector>
 
-#include <vulkan/vulkan_raii.hpp>
-
 #include "arap/local_step.hpp"
-#include "arap/model.hpp"
-#include "engine/gpu/buffer.hpp"
-#include "engine/gpu/context.hpp"
 #include "engine/gpu/gpu_local_step.hpp"
 #include "engine/render/render_mesh.hpp"
-#include "engine/render/frame_quality.hpp"
 #include "engine/render/renderer.hpp"
+#include "engine/ui/edit_session.hpp"
 #include "engine/ui/editor.hpp"
+#include "engine/ui/file_browser.hpp"
+#include "engine/ui/imgui_input.hpp"
+#include "engine/ui/presenter.hpp"
 #include "engine/ui/profile.hpp"
 #include "engine/ui/script.hpp"
-#include "engine/ui/solver_driver.hpp"
-#include "engine/ui/swapchain.hpp"
 #include "engine/ui/tools.hpp"
+#include "engine/ui/widget_notes.hpp"
 
 struct GLFWwindow;
 
@@ -43,15 +41,14 @@ struct WindowDeleter {
   void operator()(GLFWwindow* window) const;
 };
 
-/// ImGui context + GLFW and Vulkan backends; shut down in reverse on destruction.
-struct ImGuiSession {
-  ImGuiSession() = default;
-  ~ImGuiSession();
-  ImGuiSession(const ImGuiSession&) = delete;
-  ImGuiSession& operator=(const ImGuiSession&) = delete;
-  bool vulkan = false;
-  bool glfw = false;
-  bool context = false;
+/// The ImGui context (its Vulkan backend belongs to the Presenter; input comes from onEvent,
+/// not a platform backend).
+struct ImGuiContextOwner {
+  ImGuiContextOwner() = default;
+  ~ImGuiContextOwner();
+  ImGuiContextOwner(const ImGuiContextOwner&) = delete;
+  ImGuiContextOwner& operator=(const ImGuiContextOwner&) = delete;
+  bool created = false;
 };
 
 struct PanelState {
@@ -60,12 +57,28 @@ struct PanelState {
   char scenarioPath[256] = "edited.json";
   int backend = 0;  // 0 cpu, 1 gpu
   int energy = 0;   // EnergyType
-  int weights = 0;  // WeightType
+  int weights = 1;  // WeightType (cotan_clamped: never a negative energy)
   bool ssao = true;
   // While the mesh or the view moves: one sample and no SSAO (on lavapipe the scene pass of a
   // 12k mesh then costs a fifth).
   bool lightWhileDragging = true;
-  std::string message;             // last save / load result
+  bool distortion = false;  // colour the mesh by each vertex's share of the energy
+  bool help = false;        // the key-help overlay (F1 or ?)
+  bool fullFont = false;    // DejaVu Sans loaded: "…" and friends can be printed
+  bool narrow = false;      // the layout of the last frame was the narrow one
+  bool narrowChanged = true;
+};
+
+/// What the status line at the bottom says, beside the hovered vertex.
+struct StatusLine {
+  std::string text;
+  bool error = false;
+};
+
+/// A screen rectangle taken by a panel in the last frame (clicks there go to the panel).
+struct PanelRect {
+  float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool contains(double x, double y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }
 };
 
 class EditorApp final : public ToolHost {
@@ -75,19 +88,20 @@ class EditorApp final : public ToolHost {
   arap::Result<void> init();
   arap::Result<void> run();
 
-  // GLFW callbacks; replay calls them directly.
+  // GLFW callbacks: a person's input, made into InputEvents for onEvent.
   static void keyCallback(GLFWwindow* window, int key, int scancode, int action, int mods);
   static void mouseButtonCallback(GLFWwindow* window, int button, int action, int mods);
   static void cursorCallback(GLFWwindow* window, double x, double y);
   static void scrollCallback(GLFWwindow* window, double dx, double dy);
   static void charCallback(GLFWwindow* window, unsigned int codepoint);
+  static void dropCallback(GLFWwindow* window, int count, const char** paths);
 
   // ToolHost
   render::Camera& camera() override { return camera_; }
   void homeView() override;
-  const arap::Mesh& rest() const override { return model_->rest; }
-  const arap::Positions& pose() const override { return solver_->positions(); }
-  EditState& state() override { return state_; }
+  const arap::Mesh& rest() const override { return session_.model().rest; }
+  const arap::Positions& pose() const override { return session_.pose(); }
+  EditState& state() override { return session_.state(); }
   void stateChanged() override;
   void commit(const std::string& name, const EditState& before,
               const arap::Positions& poseBefore) override;
@@ -95,28 +109,49 @@ class EditorApp final : public ToolHost {
   void redo() override;
 
  private:
-  arap::Result<void> loadInput();
-  arap::Result<void> createWindowAndDevice();
-  arap::Result<void> makeSolver(const std::string& backend);
+  arap::Result<std::unique_ptr<arap::LocalStep>> makeLocalStep(const arap::ArapModel& model,
+                                                               const std::string& backend);
+  /// Around a change of the session's local step: the mesh stops drawing from the GPU step's
+  /// buffer before it goes, and draws from the new one after.
+  void detachStep();
+  void attachStep();
+  arap::Result<void> createWindow();
   void initImGui();
-  void recreateSwapchain();
+  void loadFont();
   bool vsync() const;
   bool wantsMouse(double x, double y) const;
   void record(InputEvent event);
+  void onEvent(const InputEvent& event);  // recorded, fed to ImGui, then to the tools
   void dispatch(const InputEvent& event);
   bool frame();
-  void drawPanels();
-  void drawOverlay();
-  void renderFrame();
   void updateFlags();
-  arap::Result<void> saveMesh(const std::filesystem::path& path);
-  /// The editing state as a scenario; `markSaved`: the undo stack counts it as saved.
-  arap::Result<void> saveScenario(const std::filesystem::path& path, bool markSaved = true);
+  void poseChanged();
+  void updateHover();
   void autosave();
-  void drawQuitDialog();
+
+  // Panels and overlays (panels.cpp, viewport_overlay.cpp).
+  void drawPanels();
   void drawHandlePanel();
-  void resetConstraints();
+  void drawQuitDialog();
+  void drawStatusLine();
+  void drawHelp();
+  void drawBrowser();
+  void notePanels();
+  void drawOverlay();
+  void drawPoints(ImDrawList* draw);
+  void drawDistortion(ImDrawList* draw);
+  void drawGizmo(ImDrawList* draw);
   void applyModelSettings();
+  void resetConstraints();
+
+  // Files (editor_files.cpp).
+  /// Replaces the mesh (and edit, for a scenario) with a file's: Open…, drag-and-drop.
+  arap::Result<void> openFile(const std::filesystem::path& path);
+  /// Save as…: a scenario for .json, else the deformed mesh.
+  arap::Result<void> saveAs(const std::filesystem::path& path);
+  /// Ctrl+S: the scenario to the toolbox's scenario path.
+  void saveCurrent();
+  void setStatus(std::string text, bool error = false);
 
   EditorOptions options_;
   std::optional<Script> script_;
@@ -125,46 +160,51 @@ class EditorApp final : public ToolHost {
   Script recorded_;
   Profile profile_;
 
-  // Declared in creation order; destroyed in reverse (ImGui and the swapchain before the
-  // device, the surface before the window, the window before glfwTerminate).
+  // Declared in creation order; destroyed in reverse: the session (whose GPU step works on the
+  // mesh's device buffers) before the mesh, both before the presenter (their device), the
+  // presenter (ImGui's Vulkan backend) before the ImGui context, the window before
+  // glfwTerminate.
   std::optional<GlfwSession> glfw_;  // started once the input has loaded
   std::unique_ptr<GLFWwindow, WindowDeleter> window_;
-  std::unique_ptr<gpu::Context> context_;
-  vk::raii::SurfaceKHR surface_ = nullptr;
-  vk::SurfaceFormatKHR surfaceFormat_;
-  std::unique_ptr<render::Renderer> renderer_;
-  std::unique_ptr<arap::ArapModel> model_;
+  ImGuiContextOwner imgui_;
+  std::unique_ptr<Presenter> presenter_;
   std::unique_ptr<render::RenderMesh> renderMesh_;
-  std::unique_ptr<arap::LocalStep> local_;
-  GpuLocalStep* gpuStep_ = nullptr;  // local_ when it runs on the shared context
-  std::unique_ptr<SolverDriver> solver_;
-  std::unique_ptr<Swapchain> swapchain_;
-  vk::raii::CommandPool commandPool_ = nullptr;
-  vk::raii::CommandBuffer commandBuffer_ = nullptr;
-  vk::raii::Semaphore imageAvailable_ = nullptr;
-  vk::raii::Fence inFlight_ = nullptr;
-  std::optional<gpu::Buffer> readback_;
-  vk::raii::DescriptorPool imguiPool_ = nullptr;
-  ImGuiSession imgui_;
+  EditSession session_;
+  GpuLocalStep* gpuStep_ = nullptr;  // the session's local step when it runs on the GPU
 
-  std::filesystem::path meshPath_;  // what the scenario's "mesh" names
   render::Camera camera_;
-  EditState state_;
-  UndoStack undo_;
   ToolController tools_{*this};
   PanelState panels_;
   render::FrameSettings settings_;
-  render::RestTracker restTracker_;  // full-quality frames once the mesh and view are still
   int frame_ = 0;
-  bool submitted_ = false;  // a frame is in flight (or finished) whose timings are unread
   bool quit_ = false;
   bool flagsDirty_ = true;
   bool poseDirty_ = true;
   std::string screenshotPath_;
   StepStats lastStep_;
-  double tolerance_ = 0;
+  double tolerance_ = arap::kDefaultTolerance;
   std::vector<float> energyHistory_;
   std::vector<float> frameHistory_;
+
+  // Feedback.
+  ImGuiInput imguiInput_;
+  WidgetNotes widgets_;
+  std::vector<PanelRect> panelRects_;  // where the panels were drawn last frame
+  bool modalOpen_ = false;             // a modal popup takes every click
+  StatusLine status_;
+  FileBrowser browser_;
+  std::string scriptError_;  // a replay asked for something that is not there
+  render::Bounds poseBounds_;
+  std::vector<glm::vec3> vertexNormals_;  // of the pose, for the handle points' facing test
+  std::optional<SurfaceHit> hover_;
+  glm::dvec2 hoverCursor_{-1.0};
+  render::Camera hoverCamera_;
+  int poseVersion_ = 0, hoverPoseVersion_ = -1, distortionVersion_ = -1;
+  std::unique_ptr<arap::LocalStep> distortionStep_;  // CPU fit for the colour map
+  std::vector<double> vertexEnergy_;
+  bool wasDragging_ = false;
+  double dragStartEnergy_ = -1;  // energy when the current (or last) handle drag began
+
   // Crash recovery: the editing state is written here every few seconds while it changes.
   std::filesystem::path autosavePath_;
   std::size_t autosavedAt_ = 0;  // undo position last autosaved

@@ -1,21 +1,25 @@
-// The editor's Dear ImGui panels. Fixed layout that leaves the centre of the window free:
-//   toolbox   left column,  x ∈ [0, 230]
-//   tutorial  top strip,    x ∈ [232, w − 232], y ∈ [0, 70], translucent, clicks pass through
-//   profiler  right column, x ∈ [w − 230, w]
+// The editor's Dear ImGui panels. The layout follows the window, leaving the centre free:
+//   toolbox   left column, c = clamp(0.18 w, 170, 230) px wide, as tall as its content
+//   tutorial  top strip between the columns, translucent, clicks pass through
+//   profiler  right column, c wide; starts collapsed to its title bar when w < 900
+//   status    bottom line: the vertex under the cursor and what last happened; clicks pass
+// Each panel can be collapsed; TAB hides them all. Clicks go to a panel only where one was
+// drawn in the last frame (notePanels), so a hidden or collapsed panel never takes a click
+// meant for the mesh.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 
 #include <imgui.h>
+#include <imgui_internal.h>
 
 #include "engine/ui/editor_app.hpp"
+#include "engine/ui/keys.hpp"
 
 namespace engine::ui {
 
 namespace {
-
-constexpr float kColumn = 230.0f;
 
 // A sparsity pattern as a square of `side` pixels: dark where the matrix has non-zeros, darker
 // where it has more. Cells are merged down to at most 64 × 64 rectangles per frame.
@@ -45,24 +49,51 @@ void drawSparsity(const arap::SparsityImage& image, float side) {
   }
   ImGui::Dummy({side, side});
 }
-constexpr float kStrip = 70.0f;
-constexpr ImGuiWindowFlags kFixed =
-    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse;
 
-void place(float x, float y, float w, float h) {
-  ImGui::SetNextWindowPos({x, y}, ImGuiCond_Always);
-  ImGui::SetNextWindowSize({w, h}, ImGuiCond_Always);
+constexpr ImGuiWindowFlags kFixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize;
+constexpr float kNarrow = 900.0f;  // below this width the profiler starts collapsed
+
+float columnWidth(float windowWidth) {
+  return std::clamp(0.18f * windowWidth, 200.0f, 230.0f);
 }
 
-/// A column of fixed width as tall as its content (less to draw than a full-height one).
-void placeColumn(float x, float maxHeight) {
+/// Puts the next button on this line when it fits, else on the next: a row of buttons that
+/// wraps instead of running off a narrow column.
+void flow(const char* nextLabel) {
+  const ImGuiStyle& style = ImGui::GetStyle();
+  const float width = ImGui::CalcTextSize(nextLabel, nullptr, true).x + 2 * style.FramePadding.x;
+  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  if (ImGui::GetItemRectMax().x + style.ItemSpacing.x + width <= right) ImGui::SameLine();
+}
+
+/// A column of fixed width as tall as its content, at most `maxHeight` (then it scrolls).
+void placeColumn(float x, float width, float maxHeight) {
   ImGui::SetNextWindowPos({x, 0}, ImGuiCond_Always);
-  ImGui::SetNextWindowSizeConstraints({kColumn, 0}, {kColumn, maxHeight});
+  ImGui::SetNextWindowSizeConstraints({width, 0}, {width, maxHeight});
 }
 
-const char* kEnergies[] = {"spokes", "spokes_and_rims"};
+const char* kEnergies[] = {"spokes", "spokes_and_rims", "sr_arap"};
 const char* kWeights[] = {"cotan", "cotan_clamped", "uniform"};
 const char* kBackends[] = {"cpu", "gpu"};
+
+/// A combo whose items are noted as "LABEL/ITEM" (and the box as "LABEL") for replays.
+bool comboNoted(WidgetNotes& notes, const char* label, int& index, const char* const* items,
+                int count) {
+  bool changed = false;
+  const char* preview = index >= 0 && index < count ? items[index] : "";
+  const bool open = ImGui::BeginCombo(label, preview);
+  notes.note(label);
+  if (!open) return false;
+  for (int i = 0; i < count; ++i) {
+    if (ImGui::Selectable(items[i], i == index)) {
+      changed = i != index;
+      index = i;
+    }
+    notes.note(std::string(label) + "/" + items[i]);
+  }
+  ImGui::EndCombo();
+  return changed;
+}
 
 }  // namespace
 
@@ -70,128 +101,190 @@ void EditorApp::applyModelSettings() {
   const auto energy = arap::EnergyType(panels_.energy);
   const auto weights = arap::WeightType(panels_.weights);
   const std::string backend = kBackends[panels_.backend];
-  const bool sameModel = energy == model_->energyType && weights == model_->weightType;
+  const arap::ArapModel& model = session_.model();
+  const bool sameModel = energy == model.energyType && weights == model.weightType;
   if (sameModel && (gpuStep_ != nullptr) == (panels_.backend == 1)) return;
-  const arap::Positions pose = solver_->positions();
-  context_->device().waitIdle();
-  solver_.reset();
-  local_.reset();
-  if (!sameModel) {
-    arap::Mesh rest = model_->rest;
-    model_ = std::make_unique<arap::ArapModel>(arap::buildModel(std::move(rest), weights, energy));
-  }
-  if (auto r = makeSolver(backend); !r) {
-    panels_.message = r.error().message;
-    panels_.backend = 0;
-    (void)makeSolver("cpu");
-  }
-  profile_.backend = local_->name();
-  solver_->setConstraints(toConstraints(state_, model_->rest.vertexCount()));
-  solver_->restorePose(pose);
+  detachStep();
+  auto r = session_.configure(energy, weights, backend);
+  attachStep();
+  panels_.backend = gpuStep_ ? 1 : 0;
+  if (!r)
+    setStatus(r.error().message, true);
+  else
+    setStatus(std::string("now ") + kBackends[panels_.backend] + ", " + kEnergies[panels_.energy] +
+              ", " + kWeights[panels_.weights]);
 }
 
 void EditorApp::drawPanels() {
   const float w = float(camera_.width);
   const float h = float(camera_.height);
+  const float column = columnWidth(w);
+  const float status = ImGui::GetFrameHeight();  // the status line's height
+  const bool narrow = w < kNarrow;
+  panels_.narrowChanged = narrow != panels_.narrow || panels_.narrowChanged;
+  panels_.narrow = narrow;
+  const char* ellipsis = panels_.fullFont ? "\u2026" : "...";
 
-  placeColumn(0, h);
+  placeColumn(0, column, h - status);
   ImGui::Begin("Toolbox", nullptr, kFixed | ImGuiWindowFlags_AlwaysAutoResize);
-  ImGui::PushItemWidth(118);
-  ImGui::Text("%zu vertices, %zu faces", model_->rest.vertexCount(), model_->rest.faceCount());
+  // Fields as wide as the column allows beside labels of up to ~70 px ("iter/frame").
+  ImGui::PushItemWidth(std::floor(column - 90.0f));
+  ImGui::TextWrapped("%zu vertices, %zu faces", session_.model().rest.vertexCount(),
+                     session_.model().rest.faceCount());
   ImGui::SliderInt("iter/frame", &options_.iterationsPerFrame, 0, 32);
+  widgets_.note("iter/frame");
   float tolerance = float(tolerance_);
   if (ImGui::InputFloat("tolerance", &tolerance, 0, 0, "%.1e"))
     tolerance_ = std::max(0.0, double(tolerance));
-  bool changed = ImGui::Combo("backend", &panels_.backend, kBackends, 2);
-  changed |= ImGui::Combo("energy", &panels_.energy, kEnergies, 2);
-  changed |= ImGui::Combo("weights", &panels_.weights, kWeights, 3);
+  widgets_.note("tolerance");
+  bool changed = comboNoted(widgets_, "backend", panels_.backend, kBackends, 2);
+  changed |= comboNoted(widgets_, "energy", panels_.energy, kEnergies, 3);
+  changed |= comboNoted(widgets_, "weights", panels_.weights, kWeights, 3);
   if (changed) applyModelSettings();
   ImGui::Separator();
-  if (solver_->rebuilding())
-    ImGui::TextColored({1.0f, 0.8f, 0.3f, 1.0f}, "rebuilding factor…");
-  else if (solver_->following())
-    ImGui::Text("following (%zu free)", solver_->system() ? solver_->system()->freeCount() : 0);
+  // The solver's state changes on its own (a factor lands, the solve converges): its lines sit
+  // in a box of fixed height so that the widgets below never move under a cursor or a click.
+  ImGui::BeginChild("solver state", {0, 3 * ImGui::GetTextLineHeightWithSpacing()}, false,
+                    ImGuiWindowFlags_NoScrollbar);
+  if (session_.solver().rebuilding())
+    ImGui::TextColored({1.0f, 0.8f, 0.3f, 1.0f}, "rebuilding factor%s", ellipsis);
+  else if (session_.solver().following())
+    ImGui::TextWrapped("following (%zu free)",
+                       session_.solver().system() ? session_.solver().system()->freeCount() : 0);
   else
-    ImGui::TextWrapped("idle: %s", solver_->status().c_str());
-  if (const arap::System* s = solver_->system())
-    ImGui::Text("%s, factor %.0f ms", s->solverName().c_str(), s->factorizeMs());
-  ImGui::Text("handles: %zu (current %d)", state_.handles.size(), state_.currentHandle + 1);
+    ImGui::TextWrapped("idle: %s", session_.solver().status().c_str());
+  if (const arap::System* s = session_.solver().system())
+    ImGui::TextWrapped("%s, factor %.0f ms", s->solverName().c_str(), s->factorizeMs());
+  ImGui::EndChild();
+  ImGui::Text("handles: %zu (current %d)", session_.state().handles.size(),
+              session_.state().currentHandle + 1);
   drawHandlePanel();
   ImGui::Separator();
-  if (ImGui::Button("Lasso (R)")) tools_.onKey('R', 1, 0);
-  ImGui::SameLine();
-  if (ImGui::Button("New handle (N)")) tools_.onKey('N', 1, 0);
-  if (ImGui::Button("Undo")) undo();
-  ImGui::SameLine();
-  if (ImGui::Button("Redo")) redo();
-  ImGui::SameLine();
-  if (ImGui::Button("Home (F)")) homeView();
-  if (ImGui::Button("Converge")) {
-    lastStep_ = solver_->step(2000, 1e-9);
+  const auto button = [&](const char* label) {
+    const bool pressed = ImGui::Button(label);
+    widgets_.note(label);
+    return pressed;
+  };
+  if (button("Lasso (R)")) tools_.onKey(kKeyR, kPress, 0);
+  flow("New handle (N)");
+  if (button("New handle (N)")) tools_.onKey(kKeyN, kPress, 0);
+  ImGui::BeginDisabled(!session_.undoStack().canUndo());
+  if (button("Undo")) undo();
+  ImGui::EndDisabled();
+  flow("Redo");
+  ImGui::BeginDisabled(!session_.undoStack().canRedo());
+  if (button("Redo")) redo();
+  ImGui::EndDisabled();
+  flow("Home (F)");
+  if (button("Home (F)")) homeView();
+  if (button("Converge")) {
+    lastStep_ = session_.solver().step(2000, 1e-9);
     poseDirty_ = true;
+    setStatus(lastStep_.iterations > 0
+                  ? "converged after " + std::to_string(lastStep_.iterations) + " iterations"
+                  : "nothing to converge: " + session_.solver().status());
   }
-  ImGui::SameLine();
-  if (ImGui::Button("Reset pose")) {
-    solver_->resetPose();
+  flow("Reset pose");
+  if (button("Reset pose")) {
+    session_.solver().resetPose();
     poseDirty_ = true;
+    setStatus("pose reset to rest");
   }
-  if (ImGui::Button("Reset constraints")) resetConstraints();
+  if (button("Reset constraints")) resetConstraints();
   ImGui::Separator();
   ImGui::Checkbox("SSAO", &panels_.ssao);
-  ImGui::SameLine();
+  widgets_.note("SSAO");
+  flow("[] rest wire");
   ImGui::Checkbox("rest wire", &settings_.showRest);
-  ImGui::Checkbox("cheaper frames while moving", &panels_.lightWhileDragging);
+  widgets_.note("rest wire");
+  ImGui::Checkbox("no SSAO while dragging", &panels_.lightWhileDragging);
+  widgets_.note("no SSAO while dragging");
+  ImGui::Checkbox("distortion map (M)", &panels_.distortion);
+  widgets_.note("distortion map");
   ImGui::Separator();
+  if (button((std::string("Open") + ellipsis + "##open").c_str()))
+    browser_.open(FileBrowser::Mode::Open, session_.meshPath().has_parent_path()
+                                               ? session_.meshPath().parent_path()
+                                               : std::filesystem::path());
+  widgets_.note("Open");
+  flow("Save as...");
+  if (button((std::string("Save as") + ellipsis + "##saveas").c_str()))
+    browser_.open(FileBrowser::Mode::SaveAs,
+                  std::filesystem::absolute(panels_.scenarioPath).parent_path(),
+                  std::filesystem::path(panels_.scenarioPath).filename().string());
+  widgets_.note("Save as");
+  ImGui::PushItemWidth(-1);
   ImGui::InputText("##mesh", panels_.meshPath, sizeof panels_.meshPath);
-  if (ImGui::Button("Save mesh")) {
-    auto r = saveMesh(panels_.meshPath);
-    panels_.message = r ? std::string("saved ") + panels_.meshPath : r.error().message;
+  widgets_.note("mesh path");
+  if (button("Save mesh")) {
+    const auto path = std::filesystem::absolute(panels_.meshPath);
+    auto r = session_.saveMesh(path);
+    setStatus(r ? "saved " + path.string() : r.error().message, !r);
   }
   ImGui::InputText("##scenario", panels_.scenarioPath, sizeof panels_.scenarioPath);
-  if (ImGui::Button("Save scenario")) {
-    auto r = saveScenario(panels_.scenarioPath);
-    panels_.message = r ? std::string("saved ") + panels_.scenarioPath : r.error().message;
-  }
-  if (undo_.dirty()) ImGui::TextColored({1.0f, 0.6f, 0.4f, 1.0f}, "unsaved changes");
-  ImGui::TextDisabled("autosave: %s", autosavePath_.filename().string().c_str());
-  if (!panels_.message.empty()) ImGui::TextWrapped("%s", panels_.message.c_str());
+  widgets_.note("scenario path");
+  if (button("Save scenario (Ctrl+S)")) saveCurrent();
+  widgets_.note("Save scenario");
+  ImGui::PopItemWidth();
+  if (session_.undoStack().dirty()) ImGui::TextColored({1.0f, 0.6f, 0.4f, 1.0f}, "unsaved changes");
+  ImGui::TextDisabled("autosave:");
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
+  ImGui::TextWrapped("%s", autosavePath_.string().c_str());
+  ImGui::PopStyleColor();
   ImGui::PopItemWidth();
   ImGui::End();
 
-  place(kColumn + 2, 0, std::max(w - 2 * kColumn - 4, 50.0f), kStrip);
-  // Clicks go through the tutorial strip to the mesh: the home view puts the mesh under it.
+  // The tutorial strip: between the columns, as tall as its text. Clicks go through it to the
+  // mesh (the home view puts the mesh under it).
+  const float stripWidth = std::max(w - 2 * column - 4, 80.0f);
+  ImGui::SetNextWindowPos({column + 2, 0}, ImGuiCond_Always);
+  ImGui::SetNextWindowSizeConstraints({stripWidth, 0}, {stripWidth, h * 0.3f});
   ImGui::SetNextWindowBgAlpha(0.45f);
-  ImGui::Begin("Next step", nullptr, kFixed | ImGuiWindowFlags_NoInputs);
-  ImGui::TextWrapped("%s", tools_.hint(state_).c_str());
-  ImGui::TextDisabled(
-      "right drag orbit, middle pan, wheel zoom, WASD fly, F home, Ctrl+Z undo, TAB panels");
+  ImGui::Begin("Next step", nullptr,
+               kFixed | ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_AlwaysAutoResize |
+                   ImGuiWindowFlags_NoCollapse);
+  ImGui::TextWrapped("%s", tools_.hint(session_.state()).c_str());
+  ImGui::TextDisabled("F1 or ?: keys and mouse");
   ImGui::End();
 
-  placeColumn(w - kColumn, h);
+  if (panels_.narrowChanged) ImGui::SetNextWindowCollapsed(narrow, ImGuiCond_Always);
+  panels_.narrowChanged = false;
+  placeColumn(w - column, column, h - status);
   ImGui::Begin("Profiler", nullptr, kFixed | ImGuiWindowFlags_AlwaysAutoResize);
   const double frameMs = frameHistory_.empty() ? 0.0 : double(frameHistory_.back());
   ImGui::Text("frame %.1f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
-  ImGui::Text("%s", local_->name().c_str());
+  ImGui::TextWrapped("%s", session_.localStep().name().c_str());
   ImGui::Text("local step %6.2f ms", lastStep_.localMs);
   ImGui::Text("solve      %6.2f ms", lastStep_.solveMs);
-  const render::PassTimes& t = renderer_->lastPassTimes();
+  const render::PassTimes& t = presenter_->renderer().lastPassTimes();
   ImGui::Text("gpu normals %5.2f ms", t.normals);
   ImGui::Text("gpu scene   %5.2f ms", t.scene);
   ImGui::Text("gpu ssao    %5.2f ms", t.ssao);
   ImGui::Text("gpu blur    %5.2f ms", t.blur);
   ImGui::Text("gpu final   %5.2f ms", t.composite);
+  const float plotWidth = ImGui::GetContentRegionAvail().x;
   if (!frameHistory_.empty())
     ImGui::PlotLines("##frame", frameHistory_.data(), int(frameHistory_.size()), 0, "frame ms",
-                     0.0f, FLT_MAX, {kColumn - 16, 60});
-  ImGui::Text("energy %.6g", lastStep_.energy);
+                     0.0f, FLT_MAX, {plotWidth, 60});
+  // The energy as a fraction of collapsing every edge (0: rigid), and its change since the
+  // current or last drag began: numbers a user can judge, unlike the raw sum.
+  ImGui::Text("energy %.4g", lastStep_.energy);
+  if (session_.restEnergy() > 0) {
+    ImGui::Text("  = %.3g %% of the rest edges'", 100.0 * lastStep_.energy / session_.restEnergy());
+    if (dragStartEnergy_ >= 0)
+      ImGui::Text("  %+.3g %% since the drag began",
+                  100.0 * (lastStep_.energy - dragStartEnergy_) / session_.restEnergy());
+  }
   if (!energyHistory_.empty())
     ImGui::PlotLines("##energy", energyHistory_.data(), int(energyHistory_.size()), 0, "energy",
-                     FLT_MAX, FLT_MAX, {kColumn - 16, 80});
-  ImGui::Text("undo: %zu/%zu %s", undo_.position(), undo_.size(), undo_.undoName().c_str());
-  if (const arap::System* system = solver_->system()) {
+                     FLT_MAX, FLT_MAX, {plotWidth, 80});
+  ImGui::TextWrapped("undo: %zu/%zu %s", session_.undoStack().position(),
+                     session_.undoStack().size(), session_.undoStack().undoName().c_str());
+  if (const arap::System* system = session_.solver().system()) {
     // The seed's view of the system: L_ff before factorization, and the factor L after.
-    ImGui::Text("L_ff %zu nz   L %zu nz", system->matrixNonZeros(), system->factorNonZeros());
-    const float side = (kColumn - 24) / 2;
+    ImGui::TextWrapped("L_ff %zu nz   L %zu nz", system->matrixNonZeros(),
+                       system->factorNonZeros());
+    const float side = std::floor((plotWidth - ImGui::GetStyle().ItemSpacing.x) / 2);
     drawSparsity(system->matrixPattern(), side);
     ImGui::SameLine();
     drawSparsity(system->factorPattern(), side);
@@ -200,35 +293,47 @@ void EditorApp::drawPanels() {
 }
 
 void EditorApp::drawHandlePanel() {
-  if (state_.handles.empty()) return;
-  int group = std::clamp(state_.currentHandle, 0, int(state_.handles.size()) - 1) + 1;
-  if (ImGui::SliderInt("group", &group, 1, int(state_.handles.size())))
-    state_.currentHandle = group - 1;
-  state_.currentHandle = group - 1;
-  const EditState snapshot = state_;
-  arap::RigidTransform& t = state_.handles[std::size_t(group - 1)].transform;
+  if (session_.state().handles.empty()) return;
+  int group =
+      std::clamp(session_.state().currentHandle, 0, int(session_.state().handles.size()) - 1) + 1;
+  if (ImGui::SliderInt("group", &group, 1, int(session_.state().handles.size())))
+    session_.state().currentHandle = group - 1;
+  session_.state().currentHandle = group - 1;
+  const EditState snapshot = session_.state();
+  arap::RigidTransform& t = session_.state().handles[std::size_t(group - 1)].transform;
   // Each widget edits live; letting go of it makes one undo entry.
   const auto track = [&](bool edited, const char* name) {
     if (ImGui::IsItemActivated()) {
       gizmoBefore_ = snapshot;
-      gizmoPoseBefore_ = solver_->positions();
+      gizmoPoseBefore_ = session_.pose();
     }
     if (edited) stateChanged();
     if (ImGui::IsItemDeactivatedAfterEdit()) commit(name, gizmoBefore_, gizmoPoseBefore_);
   };
   const float speed = float(renderMesh_->restBounds().radius() * 0.004);
   float move[3] = {float(t.translate.x()), float(t.translate.y()), float(t.translate.z())};
-  const bool moved = ImGui::DragFloat3("move", move, speed);
+  // The three fields get the column's whole width so that their numbers are not cut.
+  ImGui::TextUnformatted("move");
+  ImGui::SetNextItemWidth(-1);
+  const bool moved = ImGui::DragFloat3("##move", move, speed, 0, 0, "%.3f");
+  widgets_.note("move");
   if (moved) t.translate = Eigen::Vector3d(move[0], move[1], move[2]);
   track(moved, "move handle");
-  int axis = t.axis.x() != 0 ? 0 : t.axis.y() != 0 ? 1 : 2;
-  if (ImGui::Combo("axis", &axis, "x\0y\0z\0")) {
-    const EditState before = state_;
+  // Turns made with the rings may be about any axis; the combo offers the world axes.
+  const Eigen::Vector3d unit = t.axis.normalized();
+  int axis = unit.isApprox(Eigen::Vector3d::UnitX())   ? 0
+             : unit.isApprox(Eigen::Vector3d::UnitY()) ? 1
+             : unit.isApprox(Eigen::Vector3d::UnitZ()) ? 2
+                                                       : 3;
+  const char* axes[] = {"x", "y", "z", "other"};
+  if (comboNoted(widgets_, "axis", axis, axes, 3) && axis < 3) {
+    const EditState before = session_.state();
     t.axis = Eigen::Vector3d::Unit(axis);
-    commit("rotation axis", before, solver_->positions());
+    commit("rotation axis", before, session_.pose());
   }
   float degrees = float(t.degrees);
   const bool turned = ImGui::SliderFloat("degrees", &degrees, -180.0f, 180.0f, "%.1f");
+  widgets_.note("degrees");
   if (turned) t.degrees = degrees;
   track(turned, "rotate handle");
 }
@@ -239,8 +344,9 @@ void EditorApp::drawQuitDialog() {
     return;
   ImGui::Text("The edit has changes that are not saved as a scenario.");
   if (ImGui::Button("Save scenario and quit")) {
-    auto r = saveScenario(panels_.scenarioPath);
-    panels_.message = r ? std::string("saved ") + panels_.scenarioPath : r.error().message;
+    const auto path = std::filesystem::absolute(panels_.scenarioPath);
+    auto r = session_.saveScenario(path);
+    setStatus(r ? "saved " + path.string() : r.error().message, !r);
     quitConfirmed_ = quit_ = r.ok();
     quitDialog_ = !r.ok();
   }
@@ -254,36 +360,116 @@ void EditorApp::drawQuitDialog() {
   ImGui::EndPopup();
 }
 
-void EditorApp::drawOverlay() {
-  ImDrawList* draw = ImGui::GetForegroundDrawList();
-  const ImU32 lassoColour = IM_COL32(80, 230, 120, 255);
-  const auto& corners = tools_.lassoCorners();
-  if (tools_.mode() == ToolMode::Lasso && !corners.empty()) {
-    std::vector<ImVec2> points;
-    for (const auto& c : corners) points.push_back({float(c.x), float(c.y)});
-    const glm::dvec2 cur = tools_.cursor();
-    points.push_back({float(cur.x), float(cur.y)});
-    draw->AddPolyline(points.data(), int(points.size()), lassoColour, ImDrawFlags_Closed, 2.0f);
+void EditorApp::drawStatusLine() {
+  const float w = float(camera_.width);
+  const float h = float(camera_.height);
+  const float height = ImGui::GetFrameHeight();
+  ImGui::SetNextWindowPos({0, h - height}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({w, height}, ImGuiCond_Always);
+  ImGui::SetNextWindowBgAlpha(0.6f);
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, {6, 3});
+  ImGui::Begin("##status", nullptr,
+               kFixed | ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_NoTitleBar |
+                   ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings);
+  std::string left;
+  if (hover_) {
+    const auto& p = session_.pose().row(Eigen::Index(hover_->vertex));
+    char buffer[160];
+    std::snprintf(buffer, sizeof buffer, "vertex %u at (%.4g, %.4g, %.4g)", hover_->vertex, p(0),
+                  p(1), p(2));
+    left = buffer;
+    const int group = handleOf(session_.state(), hover_->vertex);
+    if (group >= 0)
+      left += ", handle " + std::to_string(group + 1);
+    else if (session_.state().region.size() == session_.model().rest.vertexCount())
+      left += session_.state().region[hover_->vertex] ? ", free" : ", fixed";
+    if (panels_.distortion && hover_->vertex < vertexEnergy_.size())
+      left += ", energy " + std::to_string(vertexEnergy_[hover_->vertex]);
   }
-  const Gizmo g = tools_.gizmo();
-  if (g.visible) {
-    const ImU32 colours[3] = {IM_COL32(230, 70, 70, 255), IM_COL32(80, 210, 80, 255),
-                              IM_COL32(80, 130, 250, 255)};
-    const ImVec2 c{float(g.centerPx.x), float(g.centerPx.y)};
-    for (int a = 0; a < 3; ++a) {
-      const ImVec2 tip{float(g.tipPx[a].x), float(g.tipPx[a].y)};
-      const float width = tools_.gizmoAxis() == a ? 4.0f : 2.0f;
-      draw->AddLine(c, tip, colours[a], width);
-      draw->AddCircleFilled(tip, 5.0f, colours[a]);
+  ImGui::TextUnformatted(left.c_str());
+  if (!status_.text.empty()) {
+    ImGui::SameLine(left.empty() ? 0.0f : std::max(ImGui::GetCursorPosX() + 24, w * 0.4f));
+    const ImVec4 colour =
+        status_.error ? ImVec4{1.0f, 0.45f, 0.35f, 1.0f} : ImVec4{0.75f, 0.9f, 1.0f, 1.0f};
+    ImGui::TextColored(colour, "%s", status_.text.c_str());
+  }
+  ImGui::End();
+  ImGui::PopStyleVar();
+}
+
+void EditorApp::drawHelp() {
+  struct Row {
+    const char* keys;
+    const char* action;
+  };
+  static constexpr Row kRows[] = {
+      {"R, left clicks, ENTER", "lasso the region that may deform (SPACE closes too, ESC drops)"},
+      {"Shift / Ctrl + lasso", "add to / subtract from the region"},
+      {"C + click or drag", "add the vertex / visible vertices in a rectangle to the handle"},
+      {"N", "start a new handle group"},
+      {"left drag a handle vertex", "move its group in the view plane"},
+      {"left drag a gizmo arrow", "move the group along that axis (Shift: turn about it)"},
+      {"left drag a gizmo ring", "turn the group about the ring's axis"},
+      {"right drag", "orbit about the point under the cursor (else the mesh's centre)"},
+      {"middle drag", "pan"},
+      {"wheel", "zoom towards the point under the cursor"},
+      {"W A S D (held)", "fly forward, left, back, right"},
+      {"F", "home view"},
+      {"Ctrl+Z / Ctrl+Shift+Z", "undo / redo"},
+      {"Ctrl+S", "save the scenario (toolbox path)"},
+      {"Ctrl+Shift+S", "save as (scenario .json, or the deformed mesh)"},
+      {"Ctrl+O, or drop a file", "open a mesh or a scenario"},
+      {"M", "distortion map: each vertex's share of the energy"},
+      {"TAB", "hide or show the panels"},
+      {"F1 or ?", "this help"},
+  };
+  const float w = float(camera_.width);
+  const float h = float(camera_.height);
+  ImGui::SetNextWindowPos({0.5f * w, 0.5f * h}, ImGuiCond_Always, {0.5f, 0.5f});
+  ImGui::SetNextWindowSizeConstraints({0, 0}, {w - 16, h - 16});
+  ImGui::SetNextWindowBgAlpha(0.9f);
+  ImGui::Begin("Keys and mouse (F1 or ? closes)", nullptr,
+               kFixed | ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_AlwaysAutoResize |
+                   ImGuiWindowFlags_NoCollapse);
+  if (ImGui::BeginTable("keys", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
+    for (const auto& row : kRows) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextColored({1.0f, 0.85f, 0.5f, 1.0f}, "%s", row.keys);
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(row.action);
     }
-    draw->AddCircle(c, 4.0f, IM_COL32(255, 255, 255, 200));
+    ImGui::EndTable();
   }
-  if (tools_.mode() == ToolMode::HandleBox) {
-    const glm::dvec2 a = tools_.pressPosition();
-    const glm::dvec2 b = tools_.cursor();
-    draw->AddRect({float(std::min(a.x, b.x)), float(std::min(a.y, b.y))},
-                  {float(std::max(a.x, b.x)), float(std::max(a.y, b.y))},
-                  IM_COL32(255, 160, 60, 255), 0.0f, 0, 2.0f);
+  ImGui::End();
+}
+
+void EditorApp::drawBrowser() {
+  const auto chosen = browser_.draw(widgets_, float(camera_.width), float(camera_.height));
+  if (!chosen) return;
+  if (browser_.mode() == FileBrowser::Mode::Open) {
+    if (auto r = openFile(*chosen); !r) setStatus(r.error().message, true);
+  } else if (auto r = saveAs(*chosen); !r) {
+    setStatus(r.error().message, true);
+  }
+}
+
+void EditorApp::notePanels() {
+  // Every window ImGui drew this frame that takes input (popups and the browser included),
+  // clipped to the window; the next frame's clicks are tested against these.
+  panelRects_.clear();
+  modalOpen_ = ImGui::GetTopMostPopupModal() != nullptr;
+  const ImGuiContext& g = *ImGui::GetCurrentContext();
+  const float w = float(camera_.width);
+  const float h = float(camera_.height);
+  for (const ImGuiWindow* window : g.Windows) {
+    if (!window->Active || window->Hidden || (window->Flags & ImGuiWindowFlags_NoInputs) ||
+        (window->Flags & ImGuiWindowFlags_ChildWindow))
+      continue;
+    PanelRect r{std::max(0.0f, window->Pos.x), std::max(0.0f, window->Pos.y),
+                std::min(w, window->Pos.x + window->Size.x),
+                std::min(h, window->Pos.y + window->Size.y)};
+    if (r.x1 > r.x0 && r.y1 > r.y0) panelRects_.push_back(r);
   }
 }
 

@@ -7,8 +7,8 @@
 #include <sstream>
 #include <utility>
 
-#include <GLFW/glfw3.h>
 #include <nlohmann/json.hpp>
+#include "engine/ui/keys.hpp"
 
 namespace engine::ui {
 
@@ -22,25 +22,28 @@ struct NamedKey {
 };
 
 constexpr std::array kNamedKeys = {
-    NamedKey{"SPACE", GLFW_KEY_SPACE},
-    NamedKey{"ENTER", GLFW_KEY_ENTER},
-    NamedKey{"ESCAPE", GLFW_KEY_ESCAPE},
-    NamedKey{"TAB", GLFW_KEY_TAB},
-    NamedKey{"BACKSPACE", GLFW_KEY_BACKSPACE},
-    NamedKey{"DELETE", GLFW_KEY_DELETE},
-    NamedKey{"LEFT", GLFW_KEY_LEFT},
-    NamedKey{"RIGHT", GLFW_KEY_RIGHT},
-    NamedKey{"UP", GLFW_KEY_UP},
-    NamedKey{"DOWN", GLFW_KEY_DOWN},
-    NamedKey{"LEFT_SHIFT", GLFW_KEY_LEFT_SHIFT},
-    NamedKey{"RIGHT_SHIFT", GLFW_KEY_RIGHT_SHIFT},
-    NamedKey{"LEFT_CONTROL", GLFW_KEY_LEFT_CONTROL},
-    NamedKey{"RIGHT_CONTROL", GLFW_KEY_RIGHT_CONTROL},
-    NamedKey{"LEFT_ALT", GLFW_KEY_LEFT_ALT},
-    NamedKey{"RIGHT_ALT", GLFW_KEY_RIGHT_ALT},
+    NamedKey{"SPACE", kKeySpace},
+    NamedKey{"ENTER", kKeyEnter},
+    NamedKey{"ESCAPE", kKeyEscape},
+    NamedKey{"TAB", kKeyTab},
+    NamedKey{"BACKSPACE", kKeyBackspace},
+    NamedKey{"SLASH", kKeySlash},
+    NamedKey{"HOME", kKeyHome},
+    NamedKey{"END", kKeyEnd},
+    NamedKey{"DELETE", kKeyDelete},
+    NamedKey{"LEFT", kKeyLeft},
+    NamedKey{"RIGHT", kKeyRight},
+    NamedKey{"UP", kKeyUp},
+    NamedKey{"DOWN", kKeyDown},
+    NamedKey{"LEFT_SHIFT", kKeyLeftShift},
+    NamedKey{"RIGHT_SHIFT", kKeyRightShift},
+    NamedKey{"LEFT_CONTROL", kKeyLeftControl},
+    NamedKey{"RIGHT_CONTROL", kKeyRightControl},
+    NamedKey{"LEFT_ALT", kKeyLeftAlt},
+    NamedKey{"RIGHT_ALT", kKeyRightAlt},
 };
 
-constexpr std::array<std::pair<std::string_view, EventType>, 9> kTypes = {{
+constexpr std::array<std::pair<std::string_view, EventType>, 11> kTypes = {{
     {"key", EventType::Key},
     {"mouse_move", EventType::MouseMove},
     {"mouse_button", EventType::MouseButton},
@@ -49,25 +52,27 @@ constexpr std::array<std::pair<std::string_view, EventType>, 9> kTypes = {{
     {"save_mesh", EventType::SaveMesh},
     {"save_scenario", EventType::SaveScenario},
     {"converge", EventType::Converge},
+    {"text", EventType::Text},
+    {"drop", EventType::Drop},
     {"quit", EventType::Quit},
 }};
 
 constexpr std::array<std::pair<std::string_view, int>, 3> kButtons = {{
-    {"left", GLFW_MOUSE_BUTTON_LEFT},
-    {"right", GLFW_MOUSE_BUTTON_RIGHT},
-    {"middle", GLFW_MOUSE_BUTTON_MIDDLE},
+    {"left", kMouseLeft},
+    {"right", kMouseRight},
+    {"middle", kMouseMiddle},
 }};
 
 constexpr std::array<std::pair<std::string_view, int>, 3> kActions = {{
-    {"press", GLFW_PRESS},
-    {"release", GLFW_RELEASE},
-    {"repeat", GLFW_REPEAT},
+    {"press", kPress},
+    {"release", kRelease},
+    {"repeat", kRepeat},
 }};
 
 constexpr std::array<std::pair<std::string_view, int>, 3> kMods = {{
-    {"shift", GLFW_MOD_SHIFT},
-    {"control", GLFW_MOD_CONTROL},
-    {"alt", GLFW_MOD_ALT},
+    {"shift", kModShift},
+    {"control", kModControl},
+    {"alt", kModAlt},
 }};
 
 template <class Table, class Value>
@@ -128,6 +133,15 @@ bool readEvent(const Json& j, InputEvent& e, std::string& error) {
       return action();
     }
     case EventType::MouseMove:
+      if (j.contains("widget")) {
+        if (!j["widget"].is_string() || j["widget"].get<std::string>().empty())
+          return error = "\"widget\" must be a widget's label", false;
+        e.widget = j["widget"].get<std::string>();
+        // With a widget, x and y (optional) are an offset from its middle.
+        if (!number("x", e.x, false) || !number("y", e.y, false))
+          return error = "\"x\" and \"y\" must be numbers", false;
+        return true;
+      }
       if (!number("x", e.x, true) || !number("y", e.y, true))
         return error = "\"x\" and \"y\" must be numbers", false;
       return true;
@@ -143,9 +157,15 @@ bool readEvent(const Json& j, InputEvent& e, std::string& error) {
       if (!number("dx", e.x, false) || !number("dy", e.y, false))
         return error = "\"dx\" and \"dy\" must be numbers", false;
       return true;
+    case EventType::Text:
+      if (!j.contains("text") || !j["text"].is_string())
+        return error = "\"text\" must be a string", false;
+      e.text = j["text"].get<std::string>();
+      return true;
     case EventType::Screenshot:
     case EventType::SaveMesh:
     case EventType::SaveScenario:
+    case EventType::Drop:
       if (!j.contains("path") || !j["path"].is_string() || j["path"].get<std::string>().empty())
         return error = "\"path\" missing", false;
       e.path = j["path"].get<std::string>();
@@ -168,15 +188,15 @@ bool readEvent(const Json& j, InputEvent& e, std::string& error) {
 }  // namespace
 
 std::optional<int> keyFromName(std::string_view name) {
-  if (name.size() == 1 && name[0] >= 'A' && name[0] <= 'Z') return GLFW_KEY_A + (name[0] - 'A');
-  if (name.size() == 1 && name[0] >= '0' && name[0] <= '9') return GLFW_KEY_0 + (name[0] - '0');
+  if (name.size() == 1 && name[0] >= 'A' && name[0] <= 'Z') return kKeyA + (name[0] - 'A');
+  if (name.size() == 1 && name[0] >= '0' && name[0] <= '9') return kKey0 + (name[0] - '0');
   if (name.size() >= 2 && name[0] == 'F' && name.size() <= 3) {
     int n = 0;
     for (char c : name.substr(1)) {
       if (c < '0' || c > '9') return std::nullopt;
       n = n * 10 + (c - '0');
     }
-    if (n >= 1 && n <= 12) return GLFW_KEY_F1 + (n - 1);
+    if (n >= 1 && n <= 12) return kKeyF1 + (n - 1);
     return std::nullopt;
   }
   for (const auto& k : kNamedKeys)
@@ -185,9 +205,9 @@ std::optional<int> keyFromName(std::string_view name) {
 }
 
 std::string keyName(int key) {
-  if (key >= GLFW_KEY_A && key <= GLFW_KEY_Z) return std::string(1, char('A' + key - GLFW_KEY_A));
-  if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) return std::string(1, char('0' + key - GLFW_KEY_0));
-  if (key >= GLFW_KEY_F1 && key <= GLFW_KEY_F12) return "F" + std::to_string(key - GLFW_KEY_F1 + 1);
+  if (key >= kKeyA && key <= kKeyZ) return std::string(1, char('A' + key - kKeyA));
+  if (key >= kKey0 && key <= kKey9) return std::string(1, char('0' + key - kKey0));
+  if (key >= kKeyF1 && key <= kKeyF12) return "F" + std::to_string(key - kKeyF1 + 1);
   for (const auto& k : kNamedKeys)
     if (k.key == key) return std::string(k.name);
   return {};
@@ -243,8 +263,16 @@ std::string toJson(const Script& script) {
         j["action"] = std::string(nameOf(kActions, e.action));
         break;
       case EventType::MouseMove:
+        if (!e.widget.empty()) {
+          j["widget"] = e.widget;
+          if (e.x != 0 || e.y != 0) j["x"] = e.x, j["y"] = e.y;
+          break;
+        }
         j["x"] = e.x;
         j["y"] = e.y;
+        break;
+      case EventType::Text:
+        j["text"] = e.text;
         break;
       case EventType::MouseButton:
         j["button"] = std::string(nameOf(kButtons, e.button));
@@ -257,6 +285,7 @@ std::string toJson(const Script& script) {
       case EventType::Screenshot:
       case EventType::SaveMesh:
       case EventType::SaveScenario:
+      case EventType::Drop:
         j["path"] = e.path;
         break;
       case EventType::Converge:

@@ -1,7 +1,10 @@
 #pragma once
 // Input events as plain data, and replay scripts: the JSON files `arap edit --replay` plays and
-// `--record` writes. Keys and buttons carry GLFW codes; names in files are GLFW's without the
-// prefix ("R", "ENTER", "LEFT_SHIFT"), mods a list of "shift", "control", "alt".
+// `--record` writes. Keys and buttons carry the codes of keys.hpp (GLFW's); names in files are
+// GLFW's without the prefix ("R", "ENTER", "LEFT_SHIFT", "F1"), mods a list of "shift",
+// "control", "alt". A mouse_move may name a panel widget ("widget": "Save mesh") or a part of
+// the gizmo ("gizmo/ring/z", "gizmo/arrow/x", "gizmo/centre"): the replay moves the mouse to
+// the middle of where it was drawn last frame, plus x and y when given.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -22,6 +25,8 @@ enum class EventType {
   SaveMesh,      // path: the deformed mesh (.obj / .ply)
   SaveScenario,  // path: the editing state as a scenario
   Converge,      // iterations, tolerance: run the solver before the frame
+  Text,          // text: characters typed (into the focused field)
+  Drop,          // path: a file dropped onto the window
   Quit,
 };
 
@@ -35,6 +40,8 @@ struct InputEvent {
   double x = 0;    // mouse_move: pixels from the top-left corner; scroll: horizontal offset
   double y = 0;    // mouse_move: pixels; scroll: vertical offset (positive: away from the user)
   std::string path;
+  std::string widget;  // mouse_move: to this widget, offset by x and y (filled in on replay)
+  std::string text;    // text
   int iterations = 0;
   double tolerance = 0;
 };

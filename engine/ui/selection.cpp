@@ -137,4 +137,39 @@ std::optional<std::uint32_t> nearestVertex(const ScreenPoints& points,
   return best;
 }
 
+std::optional<SurfaceHit> castRay(const render::Ray& ray, const arap::Positions& positions,
+                                  const arap::Triangles& triangles) {
+  // Möller and Trumbore, "Fast, minimum storage ray/triangle intersection" (1997).
+  const auto at = [&](std::uint32_t v) {
+    return glm::dvec3(positions(Eigen::Index(v), 0), positions(Eigen::Index(v), 1),
+                      positions(Eigen::Index(v), 2));
+  };
+  std::optional<SurfaceHit> best;
+  for (Eigen::Index f = 0; f < triangles.rows(); ++f) {
+    const glm::dvec3 a = at(triangles(f, 0)), b = at(triangles(f, 1)), c = at(triangles(f, 2));
+    const glm::dvec3 e1 = b - a, e2 = c - a;
+    const glm::dvec3 p = glm::cross(ray.direction, e2);
+    const double det = glm::dot(e1, p);
+    if (std::abs(det) < 1e-300) continue;
+    const double inv = 1.0 / det;
+    const glm::dvec3 s = ray.origin - a;
+    const double u = glm::dot(s, p) * inv;
+    if (u < 0.0 || u > 1.0) continue;
+    const glm::dvec3 q = glm::cross(s, e1);
+    const double v = glm::dot(ray.direction, q) * inv;
+    if (v < 0.0 || u + v > 1.0) continue;
+    const double t = glm::dot(e2, q) * inv;
+    if (t <= 0.0 || (best && t >= best->distance)) continue;
+    SurfaceHit hit;
+    hit.distance = t;
+    hit.point = ray.origin + t * ray.direction;
+    hit.face = std::uint32_t(f);
+    const double w[3] = {1.0 - u - v, u, v};
+    const int corner = w[0] >= w[1] && w[0] >= w[2] ? 0 : (w[1] >= w[2] ? 1 : 2);
+    hit.vertex = triangles(f, corner);
+    best = hit;
+  }
+  return best;
+}
+
 }  // namespace engine::ui

@@ -50,4 +50,18 @@ std::optional<std::uint32_t> nearestVertex(const ScreenPoints& points,
                                            std::span<const std::uint8_t> mask,
                                            const glm::dvec2& cursor, double radius);
 
+/// Where a ray first meets the surface.
+struct SurfaceHit {
+  glm::dvec3 point{0.0};
+  double distance = 0;       // along the ray
+  std::uint32_t face = 0;    // triangle index
+  std::uint32_t vertex = 0;  // the triangle's corner nearest to the point
+};
+
+/// The first triangle the ray crosses (either side), or nullopt. O(#F), no acceleration
+/// structure: one call per wheel notch, press or frame's hover is a few milliseconds at 300k
+/// triangles.
+std::optional<SurfaceHit> castRay(const render::Ray& ray, const arap::Positions& positions,
+                                  const arap::Triangles& triangles);
+
 }  // namespace engine::ui

@@ -1,8 +1,11 @@
 #include "engine/ui/tools.hpp"
 
 #include <cmath>
+#include <numbers>
 
-#include <GLFW/glfw3.h>
+#include <Eigen/Geometry>
+
+#include "engine/ui/keys.hpp"
 
 #include "engine/ui/camera_control.hpp"
 #include "engine/ui/selection.hpp"
@@ -10,58 +13,58 @@
 namespace engine::ui {
 
 bool ToolController::shift(int mods) const {
-  return shiftHeld_ || (mods & GLFW_MOD_SHIFT) != 0;
+  return shiftHeld_ || (mods & kModShift) != 0;
 }
 
 bool ToolController::control(int mods) const {
-  return controlHeld_ || (mods & GLFW_MOD_CONTROL) != 0;
+  return controlHeld_ || (mods & kModControl) != 0;
 }
 
 void ToolController::onKey(int key, int action, int mods) {
-  const bool down = action != GLFW_RELEASE;
+  const bool down = action != kRelease;
   switch (key) {
-    case GLFW_KEY_LEFT_SHIFT:
-    case GLFW_KEY_RIGHT_SHIFT:
+    case kKeyLeftShift:
+    case kKeyRightShift:
       shiftHeld_ = down;
       return;
-    case GLFW_KEY_LEFT_CONTROL:
-    case GLFW_KEY_RIGHT_CONTROL:
+    case kKeyLeftControl:
+    case kKeyRightControl:
       controlHeld_ = down;
       return;
-    case GLFW_KEY_C:
+    case kKeyC:
       pickHeld_ = down;
       return;
-    case GLFW_KEY_W:
-    case GLFW_KEY_S:
-      if (control(mods) && key == GLFW_KEY_S) break;
-      fly_.y = down ? (key == GLFW_KEY_W ? 1.0 : -1.0) : 0.0;
+    case kKeyW:
+    case kKeyS:
+      if (control(mods) && key == kKeyS) break;
+      fly_.y = down ? (key == kKeyW ? 1.0 : -1.0) : 0.0;
       return;
-    case GLFW_KEY_A:
-    case GLFW_KEY_D:
-      fly_.x = down ? (key == GLFW_KEY_D ? 1.0 : -1.0) : 0.0;
+    case kKeyA:
+    case kKeyD:
+      fly_.x = down ? (key == kKeyD ? 1.0 : -1.0) : 0.0;
       return;
     default:
       break;
   }
-  if (action != GLFW_PRESS) return;
+  if (action != kPress) return;
   switch (key) {
-    case GLFW_KEY_R:
+    case kKeyR:
       if (mode_ == ToolMode::MoveHandle || mode_ == ToolMode::HandleBox) return;
       mode_ = ToolMode::Lasso;
       lasso_.clear();
-      lassoMods_ = mods | (shiftHeld_ ? GLFW_MOD_SHIFT : 0) | (controlHeld_ ? GLFW_MOD_CONTROL : 0);
+      lassoMods_ = mods | (shiftHeld_ ? kModShift : 0) | (controlHeld_ ? kModControl : 0);
       return;
-    case GLFW_KEY_ENTER:
-    case GLFW_KEY_SPACE:
+    case kKeyEnter:
+    case kKeySpace:
       if (mode_ == ToolMode::Lasso) closeLasso(mods);
       return;
-    case GLFW_KEY_ESCAPE:
+    case kKeyEscape:
       if (mode_ == ToolMode::Lasso || mode_ == ToolMode::HandleBox) {
         mode_ = ToolMode::Idle;
         lasso_.clear();
       }
       return;
-    case GLFW_KEY_N:
+    case kKeyN:
       if (mode_ != ToolMode::Idle) return;
       {
         const EditState before = host_.state();
@@ -69,10 +72,10 @@ void ToolController::onKey(int key, int action, int mods) {
         if (!(host_.state() == before)) host_.commit("new handle group", before, host_.pose());
       }
       return;
-    case GLFW_KEY_F:
+    case kKeyF:
       if (!control(mods)) host_.homeView();
       return;
-    case GLFW_KEY_Z:
+    case kKeyZ:
       if (mode_ != ToolMode::Idle || !control(mods)) return;
       if (shift(mods))
         host_.redo();
@@ -144,7 +147,9 @@ Gizmo ToolController::gizmo() const {
   Gizmo g;
   const EditState& state = host_.state();
   if (state.currentHandle < 0 || state.currentHandle >= int(state.handles.size())) return g;
-  const arap::RigidTransform& t = state.handles[std::size_t(state.currentHandle)].transform;
+  const arap::HandleGroup& group = state.handles[std::size_t(state.currentHandle)];
+  if (group.vertices.empty()) return g;  // nothing to move: no gizmo (and none at the origin)
+  const arap::RigidTransform& t = group.transform;
   const Eigen::Vector3d c = t.pivot + t.translate;
   const render::Camera& camera = host_.camera();
   g.center = {c.x(), c.y(), c.z()};
@@ -157,6 +162,16 @@ Gizmo ToolController::gizmo() const {
     glm::dvec3 tip = g.center;
     tip[a] += g.length;
     g.tipPx[a] = glm::dvec2(camera.project(tip));
+    glm::dvec3 u(0.0), w(0.0);  // the other two axes, in order: the ring turns u towards w
+    u[(a + 1) % 3] = 1.0;
+    w[(a + 2) % 3] = 1.0;
+    const double r = Gizmo::kRingScale * g.length;
+    g.ringPx[a].resize(Gizmo::kRingSegments);
+    for (int k = 0; k < Gizmo::kRingSegments; ++k) {
+      const double angle = 2.0 * std::numbers::pi * k / Gizmo::kRingSegments;
+      const glm::dvec3 p = g.center + r * (std::cos(angle) * u + std::sin(angle) * w);
+      g.ringPx[a][std::size_t(k)] = glm::dvec2(camera.project(p));
+    }
   }
   g.visible = true;
   return g;
@@ -176,6 +191,30 @@ bool ToolController::beginGizmo(int mods) {
     const double d = glm::length(cursor_ - (g.centerPx + s * axis));
     if (d < bestDistance) best = a, bestDistance = d;
   }
+  bool ring = false;
+  if (best < 0) {
+    double ringDistance = 6.0;  // pixels from the ring's outline
+    for (int a = 0; a < 3; ++a) {
+      const auto& r = g.ringPx[a];
+      // A ring seen nearly edge-on is a line through the centre, where no angle can be read:
+      // not draggable (as an arrow seen end-on). Its projected area tells.
+      double area = 0;
+      for (std::size_t k = 0; k < r.size(); ++k) {
+        const glm::dvec2 p = r[k] - g.centerPx, q = r[(k + 1) % r.size()] - g.centerPx;
+        area += 0.5 * (p.x * q.y - p.y * q.x);
+      }
+      const double radius = Gizmo::kRingScale * kGizmoPixels;
+      if (std::abs(area) < 0.2 * std::numbers::pi * radius * radius) continue;
+      for (std::size_t k = 0; k < r.size(); ++k) {
+        const glm::dvec2 p = r[k], q = r[(k + 1) % r.size()];
+        const glm::dvec2 pq = q - p;
+        const double len2 = glm::dot(pq, pq);
+        const double s = len2 > 0 ? glm::clamp(glm::dot(cursor_ - p, pq) / len2, 0.0, 1.0) : 0.0;
+        const double d = glm::length(cursor_ - (p + s * pq));
+        if (d < ringDistance) best = a, ringDistance = d, ring = true;
+      }
+    }
+  }
   if (best < 0) return false;
   gizmoAxis_ = best;
   gizmoAtPress_ = g;
@@ -184,8 +223,46 @@ bool ToolController::beginGizmo(int mods) {
   const auto& t = before_.handles[std::size_t(before_.currentHandle)].transform;
   moveStart_ = t.translate;
   turnStart_ = t.axis.isApprox(Eigen::Vector3d::Unit(best)) ? t.degrees : 0.0;
-  mode_ = shift(mods) ? ToolMode::GizmoTurn : ToolMode::GizmoMove;
+  mode_ = ring ? ToolMode::GizmoRing : shift(mods) ? ToolMode::GizmoTurn : ToolMode::GizmoMove;
+  if (ring) {
+    ringAngle_ = 0;
+    ringLast_ = cursor_;
+    // Screen angles grow clockwise (y points down): seen from the side the axis points to,
+    // a positive turn about it is counter-clockwise.
+    const render::Camera& camera = host_.camera();
+    ringSign_ = glm::dot(camera.eye - g.center, glm::dvec3(best == 0, best == 1, best == 2)) > 0
+                    ? -1.0
+                    : 1.0;
+  }
   return true;
+}
+
+void ToolController::dragRing() {
+  EditState& state = host_.state();
+  if (state.currentHandle < 0 || state.currentHandle >= int(state.handles.size())) return;
+  arap::RigidTransform& t = state.handles[std::size_t(state.currentHandle)].transform;
+  const arap::RigidTransform& start = before_.handles[std::size_t(state.currentHandle)].transform;
+  const glm::dvec2 c = gizmoAtPress_.centerPx;
+  const glm::dvec2 a = ringLast_ - c, b = cursor_ - c;
+  if (glm::length(a) < 1.0 || glm::length(b) < 1.0) return;
+  // Summed step by step, so that more than half a turn keeps counting.
+  ringAngle_ += std::atan2(a.x * b.y - a.y * b.x, glm::dot(a, b));
+  ringLast_ = cursor_;
+  const double degrees = ringSign_ * ringAngle_ * 180.0 / std::numbers::pi;
+  const Eigen::Vector3d axis = Eigen::Vector3d::Unit(gizmoAxis_);
+  if (start.degrees == 0.0 || start.axis.normalized().isApprox(axis)) {
+    // Stays an exact turn about a world axis: no round trip through a matrix.
+    t.axis = axis;
+    t.degrees = (start.degrees == 0.0 ? 0.0 : start.degrees) + degrees;
+  } else {
+    // The turn about the ring's axis, after the group's rotation, as one axis and angle
+    // about the same pivot (the moved centre stays where it is).
+    const Eigen::AngleAxisd turned(Eigen::AngleAxisd(degrees * std::numbers::pi / 180.0, axis) *
+                                   Eigen::Quaterniond(start.rotation()));
+    t.axis = turned.axis();
+    t.degrees = turned.angle() * 180.0 / std::numbers::pi;
+  }
+  host_.stateChanged();
 }
 
 void ToolController::dragGizmo() {
@@ -205,15 +282,19 @@ void ToolController::dragGizmo() {
 }
 
 void ToolController::onMouseButton(int button, int action, int mods) {
-  if (button == GLFW_MOUSE_BUTTON_RIGHT || button == GLFW_MOUSE_BUTTON_MIDDLE) {
-    if (action == GLFW_PRESS && cameraDrag_ == CameraDrag::None)
-      cameraDrag_ = button == GLFW_MOUSE_BUTTON_RIGHT ? CameraDrag::Orbit : CameraDrag::Pan;
-    else if (action == GLFW_RELEASE)
+  if (button == kMouseRight || button == kMouseMiddle) {
+    if (action == kPress && cameraDrag_ == CameraDrag::None) {
+      cameraDrag_ = button == kMouseRight ? CameraDrag::Orbit : CameraDrag::Pan;
+      if (cameraDrag_ == CameraDrag::Orbit) {
+        const auto hit = surfaceAt(cursor_);
+        orbitPivot_ = hit ? hit->point : render::boundsOf(host_.pose()).center();
+      }
+    } else if (action == kRelease)
       cameraDrag_ = CameraDrag::None;
     return;
   }
-  if (button != GLFW_MOUSE_BUTTON_LEFT) return;
-  if (action == GLFW_PRESS) {
+  if (button != kMouseLeft) return;
+  if (action == kPress) {
     press_ = cursor_;
     if (mode_ == ToolMode::Lasso) {
       lasso_.push_back(cursor_);
@@ -224,12 +305,13 @@ void ToolController::onMouseButton(int button, int action, int mods) {
     }
     return;
   }
-  if (action != GLFW_RELEASE) return;
+  if (action != kRelease) return;
   if (mode_ == ToolMode::HandleBox) {
     finishHandleBox();
   } else if (mode_ == ToolMode::MoveHandle || mode_ == ToolMode::GizmoMove ||
-             mode_ == ToolMode::GizmoTurn) {
-    const char* name = mode_ == ToolMode::GizmoTurn ? "turn handle" : "move handle";
+             mode_ == ToolMode::GizmoTurn || mode_ == ToolMode::GizmoRing) {
+    const char* name = mode_ == ToolMode::GizmoTurn || mode_ == ToolMode::GizmoRing ? "turn handle"
+                                                                                    : "move handle";
     mode_ = ToolMode::Idle;
     gizmoAxis_ = -1;
     if (!(host_.state() == before_)) host_.commit(name, before_, poseBefore_);
@@ -240,9 +322,10 @@ void ToolController::onCursor(double x, double y) {
   const glm::dvec2 next(x, y);
   const glm::dvec2 delta = next - cursor_;
   cursor_ = next;
-  if (cameraDrag_ == CameraDrag::Orbit) orbit(host_.camera(), delta);
+  if (cameraDrag_ == CameraDrag::Orbit) orbit(host_.camera(), delta, orbitPivot_);
   if (cameraDrag_ == CameraDrag::Pan) pan(host_.camera(), delta);
   if (mode_ == ToolMode::GizmoMove || mode_ == ToolMode::GizmoTurn) dragGizmo();
+  if (mode_ == ToolMode::GizmoRing) dragRing();
   if (mode_ == ToolMode::MoveHandle) {
     EditState& state = host_.state();
     if (moveGroup_ < 0 || moveGroup_ >= int(state.handles.size())) return;
@@ -255,7 +338,19 @@ void ToolController::onCursor(double x, double y) {
 }
 
 void ToolController::onScroll(double /*dx*/, double dy) {
-  if (dy != 0) zoom(host_.camera(), dy);
+  if (dy == 0) return;
+  // Towards the surface under the cursor; off the mesh, towards the point of the target's
+  // view plane there, so that whatever is under the cursor stays under it.
+  const auto hit = surfaceAt(cursor_);
+  const render::Camera& camera = host_.camera();
+  zoom(host_.camera(), dy, hit ? hit->point : onViewPlane(camera, cursor_, camera.target));
+}
+
+std::optional<SurfaceHit> ToolController::surfaceAt(const glm::dvec2& pixel) const {
+  const render::Camera& camera = host_.camera();
+  if (pixel.x < 0 || pixel.y < 0 || pixel.x > camera.width || pixel.y > camera.height)
+    return std::nullopt;
+  return castRay(camera.unproject(pixel), host_.pose(), host_.rest().triangles);
 }
 
 void ToolController::update(double seconds) {
@@ -282,6 +377,7 @@ std::string ToolController::hint(const EditState& s) const {
     case ToolMode::GizmoMove:
       return "Drag to move the handle; release to finish (Ctrl+Z undoes).";
     case ToolMode::GizmoTurn:
+    case ToolMode::GizmoRing:
       return "Drag to turn the handle about the axis; release to finish.";
     case ToolMode::Idle:
       break;
@@ -289,8 +385,8 @@ std::string ToolController::hint(const EditState& s) const {
   if (s.region.empty())
     return "Press R and click around the part that may deform (the rest stays fixed).";
   if (s.handles.empty()) return "Hold C and click or drag over vertices to make a handle.";
-  return "Left-drag an orange handle vertex or a gizmo arrow (Shift: turn) to deform; N starts "
-         "another handle.";
+  return "Left-drag an orange handle vertex, a gizmo arrow (moves) or a ring (turns) to deform; "
+         "N starts another handle.";
 }
 
 }  // namespace engine::ui

@@ -7,7 +7,9 @@
 //   N                       start a new handle group
 //   left drag on a handle   move its group in the view plane
 //   drag a gizmo arrow      move the current group along that axis (Shift: turn about it)
-//   right / middle drag     orbit / pan; wheel: zoom; F: home view
+//   drag a gizmo ring       turn the current group about the ring's axis
+//   right / middle drag     orbit about the point under the cursor (else the mesh's centre) /
+//                           pan; wheel: zoom towards the point under the cursor; F: home view
 //   W A S D (held)          fly: forward, left, back, right
 //   Ctrl+Z, Ctrl+Shift+Z    undo, redo
 #include <string>
@@ -18,6 +20,7 @@
 #include "arap/mesh.hpp"
 #include "engine/render/camera.hpp"
 #include "engine/ui/edit_state.hpp"
+#include "engine/ui/selection.hpp"
 
 namespace engine::ui {
 
@@ -39,16 +42,21 @@ class ToolHost {
   virtual void redo() = 0;
 };
 
-enum class ToolMode { Idle, Lasso, HandleBox, MoveHandle, GizmoMove, GizmoTurn };
+enum class ToolMode { Idle, Lasso, HandleBox, MoveHandle, GizmoMove, GizmoTurn, GizmoRing };
 
 /// The axes gizmo of the current handle group, in pixels: arrows along world x, y and z from
-/// the group's moved pivot.
+/// the group's moved pivot, and a ring about each axis. Not shown for an empty group.
 struct Gizmo {
+  static constexpr int kRingSegments = 48;
+  static constexpr double kRingScale = 0.8;  // ring radius / arrow length
   bool visible = false;
   glm::dvec3 center{0.0};  // world
   double length = 0;       // world length of each arrow
   glm::dvec2 centerPx{0.0};
   glm::dvec2 tipPx[3] = {glm::dvec2(0.0), glm::dvec2(0.0), glm::dvec2(0.0)};
+  /// Ring a: the circle of radius kRingScale·length about axis a, kRingSegments corners in
+  /// pixels (closed).
+  std::vector<glm::dvec2> ringPx[3];
 };
 
 class ToolController {
@@ -66,11 +74,18 @@ class ToolController {
   /// A handle or the camera is being dragged.
   bool dragging() const {
     return mode_ == ToolMode::MoveHandle || mode_ == ToolMode::GizmoMove ||
-           mode_ == ToolMode::GizmoTurn || cameraDrag_ != CameraDrag::None;
+           mode_ == ToolMode::GizmoTurn || mode_ == ToolMode::GizmoRing ||
+           cameraDrag_ != CameraDrag::None;
   }
   Gizmo gizmo() const;
-  /// The arrow being dragged (0 x, 1 y, 2 z), or −1.
+  /// The arrow or ring being dragged (0 x, 1 y, 2 z), or −1.
   int gizmoAxis() const { return gizmoAxis_; }
+  /// A ring, not an arrow, is being dragged.
+  bool ringDrag() const { return mode_ == ToolMode::GizmoRing; }
+  /// The surface under a pixel of the current pose, or nullopt.
+  std::optional<SurfaceHit> surfaceAt(const glm::dvec2& pixel) const;
+  /// Where the last right press put the orbit's pivot.
+  glm::dvec3 orbitPivot() const { return orbitPivot_; }
 
   static constexpr double kGizmoPixels = 80.0;  // on-screen arrow length
   const std::vector<glm::dvec2>& lassoCorners() const { return lasso_; }
@@ -90,6 +105,7 @@ class ToolController {
   bool beginMove();
   bool beginGizmo(int mods);
   void dragGizmo();
+  void dragRing();
   bool shift(int mods) const;
   bool control(int mods) const;
 
@@ -111,6 +127,10 @@ class ToolController {
   int gizmoAxis_ = -1;
   Gizmo gizmoAtPress_;
   double turnStart_ = 0;
+  double ringAngle_ = 0;      // radians turned so far in a ring drag (screen angle, unwrapped)
+  glm::dvec2 ringLast_{0.0};  // cursor at the last step of a ring drag
+  double ringSign_ = 1;       // +1 when the ring's axis points away from the eye
+  glm::dvec3 orbitPivot_{0.0};
   EditState before_;
   arap::Positions poseBefore_;
 };

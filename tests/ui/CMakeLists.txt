@@ -1,8 +1,10 @@
 # Editor tests: tools, undo and scripts without a window; replays of `arap edit` in a window
 # (under Xvfb when DISPLAY is unset; see editor_support.hpp).
 add_executable(ui_tests tools_test.cpp undo_test.cpp script_test.cpp solver_driver_test.cpp
-                        edit_replay_test.cpp)
-target_link_libraries(ui_tests PRIVATE arap_ui_core arap_render arap_warnings GTest::gtest_main)
+                        camera_control_test.cpp distortion_test.cpp edit_replay_test.cpp
+                        edit_panels_test.cpp imgui_input_test.cpp edit_session_test.cpp)
+target_link_libraries(ui_tests PRIVATE arap_ui_core arap_ui arap_render arap_warnings
+                                       GTest::gtest_main PkgConfig::IMGUI)
 target_compile_definitions(ui_tests PRIVATE
   ARAP_SHARED_DIR="${ARAP_SHARED_DIR}"
   ARAP_CLI="$<TARGET_FILE:arap>"

@@ -15,60 +15,12 @@
 #include "engine/render/camera.hpp"
 #include "engine/render/png.hpp"
 #include "engine/ui/script.hpp"
+#include "ui/editor_support.hpp"
 
 namespace {
 
-using Json = nlohmann::json;
-
-/// Runs `arap edit ARGS`, under a virtual X server when there is no display.
-test::CliResult runEditor(const std::string& args) {
-  const char* display = std::getenv("DISPLAY");
-  // Validation on: a validation message makes the editor exit with an error.
-  if (display && *display) return test::runCli("edit --validation " + args);
-  // A fresh Xvfb page-faults a new image every frame unless malloc keeps its memory.
-  ::setenv("MALLOC_MMAP_THRESHOLD_", "16777216", 1);
-  ::setenv("MALLOC_TRIM_THRESHOLD_", "268435456", 1);
-  test::TempDir dir;
-  const std::string cmd = "xvfb-run -a -s '-screen 0 1280x800x24' '" + std::string(ARAP_CLI) +
-                          "' edit --validation " + args + " >'" + (dir / "out").string() + "' 2>'" +
-                          (dir / "err").string() + "' </dev/null";
-  const int raw = std::system(cmd.c_str());
-  test::CliResult r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = test::readText(dir / "out");
-  r.err = test::readText(dir / "err");
-  return r;
-}
-
-struct ScriptBuilder {
-  Json events = Json::array();
-  int frame = 1;
-
-  void key(const std::string& k, const std::string& action = "press", Json mods = nullptr) {
-    Json e = {{"frame", frame}, {"type", "key"}, {"key", k}, {"action", action}};
-    if (!mods.is_null()) e["mods"] = mods;
-    events.push_back(e);
-  }
-  void move(glm::dvec2 p) {
-    events.push_back({{"frame", frame}, {"type", "mouse_move"}, {"x", p.x}, {"y", p.y}});
-  }
-  void button(const std::string& action) {
-    events.push_back(
-        {{"frame", frame}, {"type", "mouse_button"}, {"button", "left"}, {"action", action}});
-  }
-  void file(const std::string& type, const std::filesystem::path& path) {
-    events.push_back({{"frame", frame}, {"type", type}, {"path", path.string()}});
-  }
-  void click(glm::dvec2 p) {
-    move(p);
-    button("press");
-    button("release");
-    ++frame;
-  }
-  std::string json(int w, int h) const {
-    return Json{{"window", {w, h}}, {"events", events}}.dump();
-  }
-};
+using test::runEditor;
+using test::ScriptBuilder;
 
 glm::dvec3 row(const arap::Positions& p, Eigen::Index v) {
   return {p(v, 0), p(v, 1), p(v, 2)};
@@ -144,8 +96,12 @@ TEST(EditReplay, DragMatchesDeformAndUndoRestores) {
   auto ref = arap::readMesh(dir / "ref.obj");
   ASSERT_TRUE(edited && ref);
   ASSERT_EQ(edited->positions.rows(), tube.positions.rows());
-  const double rms = std::sqrt((edited->positions - ref->positions).rowwise().squaredNorm().mean());
-  EXPECT_LT(rms / arap::boundingBoxDiagonal(tube.positions), 1e-4);
+  // The saved scenario reproduces the screen: run until it stops (no fixed "iterations" in
+  // the file; here a fixed, large count on both sides), the same mesh within 1e-6 of the
+  // diagonal.
+  EXPECT_EQ(test::readText(dir / "edited.json").find("\"iterations\""), std::string::npos);
+  const double diag = arap::boundingBoxDiagonal(tube.positions);
+  EXPECT_LT((edited->positions - ref->positions).cwiseAbs().maxCoeff(), 1e-6 * diag);
   // It did deform, and the fixed vertices stayed at rest.
   EXPECT_GT((edited->positions - tube.positions).cwiseAbs().maxCoeff(), 0.05);
   for (auto v : scenario->constraints.fixed)
@@ -228,7 +184,9 @@ TEST(EditReplay, ScenarioOpensAndSolvesLikeDeform) {
   auto r = runEditor(args);
   if (r.err == "no xvfb-run") GTEST_SKIP() << "no DISPLAY and no xvfb-run";
   ASSERT_EQ(r.status, 0) << r.err;
-  auto d = test::runCli("deform '" + scenario.string() + "' --backend cpu --iterations 300 -o '" +
+  // Plain iterations on both sides (the editor's converge event does not accelerate).
+  auto d = test::runCli("deform '" + scenario.string() +
+                        "' --backend cpu --accel none --iterations 300 -o '" +
                         (dir / "ref.obj").string() + "'");
   ASSERT_EQ(d.status, 0) << d.err;
   auto edited = arap::readMesh(dir / "edit.obj");
@@ -236,7 +194,9 @@ TEST(EditReplay, ScenarioOpensAndSolvesLikeDeform) {
   ASSERT_TRUE(edited && ref);
   ASSERT_EQ(edited->positions.rows(), ref->positions.rows());
   const double diag = arap::boundingBoxDiagonal(ref->positions);
-  EXPECT_LT((edited->positions - ref->positions).cwiseAbs().maxCoeff(), 1e-9 * diag);
+  // The same iterations; deform runs them through arap::Session, whose arithmetic differs in
+  // the last digits.
+  EXPECT_LT((edited->positions - ref->positions).cwiseAbs().maxCoeff(), 1e-7 * diag);
 }
 
 TEST(EditReplay, RecordWritesTheEventsItWasGiven) {

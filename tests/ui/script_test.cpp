@@ -1,6 +1,6 @@
 // Replay script parsing and writing.
-#include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
+#include "engine/ui/keys.hpp"
 
 #include "engine/ui/script.hpp"
 
@@ -24,12 +24,12 @@ TEST(Script, ParsesSortsAndRoundTrips) {
   EXPECT_EQ(script->height, 200u);
   ASSERT_EQ(script->events.size(), 8u);
   EXPECT_EQ(script->events[0].type, EventType::Key);  // frame 2 first, stable otherwise
-  EXPECT_EQ(script->events[0].key, GLFW_KEY_R);
+  EXPECT_EQ(script->events[0].key, kKeyR);
   EXPECT_EQ(script->events[1].type, EventType::MouseMove);
-  EXPECT_EQ(script->events[2].button, GLFW_MOUSE_BUTTON_LEFT);
-  EXPECT_EQ(script->events[2].mods, GLFW_MOD_SHIFT);
-  EXPECT_EQ(script->events[3].key, GLFW_KEY_LEFT_CONTROL);
-  EXPECT_EQ(script->events[3].action, GLFW_RELEASE);
+  EXPECT_EQ(script->events[2].button, kMouseLeft);
+  EXPECT_EQ(script->events[2].mods, kModShift);
+  EXPECT_EQ(script->events[3].key, kKeyLeftControl);
+  EXPECT_EQ(script->events[3].action, kRelease);
   EXPECT_EQ(script->events[4].y, -2);
   EXPECT_EQ(script->events[5].path, "shot.png");
   EXPECT_EQ(script->events[6].iterations, 50);
@@ -58,14 +58,39 @@ TEST(Script, RejectsBadEventsWithTheirIndex) {
   EXPECT_FALSE(parseScript(R"({"events":[{"frame":0,"type":"save_mesh"}]})", "x"));
 }
 
+TEST(Script, WidgetTextAndDropEvents) {
+  auto script = parseScript(R"({"events":[
+      {"frame":1,"type":"mouse_move","widget":"Save mesh"},
+      {"frame":2,"type":"text","text":"out.obj"},
+      {"frame":3,"type":"drop","path":"/tmp/a.obj"},
+      {"frame":4,"type":"key","key":"F1","action":"press"}]})",
+                            "w.json");
+  ASSERT_TRUE(script) << script.error().message;
+  ASSERT_EQ(script->events.size(), 4u);
+  EXPECT_EQ(script->events[0].widget, "Save mesh");
+  EXPECT_EQ(script->events[1].type, EventType::Text);
+  EXPECT_EQ(script->events[1].text, "out.obj");
+  EXPECT_EQ(script->events[2].type, EventType::Drop);
+  EXPECT_EQ(script->events[2].path, "/tmp/a.obj");
+  EXPECT_EQ(script->events[3].key, kKeyF1);
+  auto again = parseScript(toJson(*script), "again");
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(again->events[0].widget, "Save mesh");
+  EXPECT_EQ(again->events[1].text, "out.obj");
+  EXPECT_EQ(again->events[2].path, "/tmp/a.obj");
+  EXPECT_FALSE(parseScript(R"({"events":[{"frame":0,"type":"drop"}]})", "x"));
+  EXPECT_FALSE(parseScript(R"({"events":[{"frame":0,"type":"text"}]})", "x"));
+  EXPECT_FALSE(parseScript(R"({"events":[{"frame":0,"type":"mouse_move","widget":""}]})", "x"));
+}
+
 TEST(Script, KeyNames) {
-  EXPECT_EQ(keyFromName("ENTER"), GLFW_KEY_ENTER);
-  EXPECT_EQ(keyFromName("F"), GLFW_KEY_F);
-  EXPECT_EQ(keyFromName("F5"), GLFW_KEY_F5);
-  EXPECT_EQ(keyFromName("7"), GLFW_KEY_7);
+  EXPECT_EQ(keyFromName("ENTER"), kKeyEnter);
+  EXPECT_EQ(keyFromName("F"), kKeyF);
+  EXPECT_EQ(keyFromName("F5"), kKeyF5);
+  EXPECT_EQ(keyFromName("7"), kKey7);
   EXPECT_FALSE(keyFromName("F13"));
-  EXPECT_EQ(keyName(GLFW_KEY_LEFT_SHIFT), "LEFT_SHIFT");
-  EXPECT_EQ(keyName(GLFW_KEY_Z), "Z");
+  EXPECT_EQ(keyName(kKeyLeftShift), "LEFT_SHIFT");
+  EXPECT_EQ(keyName(kKeyZ), "Z");
 }
 
 }  // namespace
