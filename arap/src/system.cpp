@@ -148,7 +148,13 @@ class CholmodSystem final : public System {
   /// `order`: free indices in elimination order, or empty to let CHOLMOD order (AMD).
   Result<void> factor(const LowerColumns& a, std::vector<std::int32_t> order, bool supernodal) {
     common_.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
-    common_.final_ll = 1;  // LLᵀ, as the factor's pattern is shown
+    // LLᵀ (as the factor's pattern is shown), packed and in column order, simplicial even
+    // after a supernodal factorization (see below).
+    common_.final_asis = 0;
+    common_.final_super = 0;
+    common_.final_ll = 1;
+    common_.final_pack = 1;
+    common_.final_monotonic = 1;
     common_.nmethods = 1;
     common_.method[0].ordering = order.empty() ? CHOLMOD_AMD : CHOLMOD_GIVEN;
     common_.postorder = 1;

@@ -13,6 +13,7 @@
 
 #include "arap/local_step.hpp"
 #include "engine/gpu/gpu_local_step.hpp"
+#include "engine/render/frame_quality.hpp"
 #include "engine/render/render_mesh.hpp"
 #include "engine/render/renderer.hpp"
 #include "engine/ui/edit_session.hpp"
@@ -176,6 +177,7 @@ class EditorApp final : public ToolHost {
   ToolController tools_{*this};
   PanelState panels_;
   render::FrameSettings settings_;
+  render::RestTracker restTracker_;  // full-quality frames once the mesh and view are still
   int frame_ = 0;
   bool quit_ = false;
   bool flagsDirty_ = true;

@@ -101,7 +101,8 @@ void EditorApp::dispatch(const InputEvent& event) {
       break;
     case EventType::Converge:
       session_.solver().poll(true);
-      lastStep_ = session_.solver().step(e.iterations, e.tolerance);
+      lastStep_ = session_.solver().converge(
+          e.tolerance > 0 ? e.tolerance : session_.solver().tolerance(), e.iterations);
       poseDirty_ = true;
       break;
     case EventType::Quit:
@@ -162,7 +163,9 @@ bool EditorApp::frame() {
   wasDragging_ = handleDrag;
 
   std::optional<arap::trace::Scope> solveScope(std::in_place, "solve", "solve");
-  const StepStats step = session_.solver().step(options_.iterationsPerFrame, tolerance_);
+  // The solve runs on the session's thread: a frame only takes in its latest pose.
+  session_.solver().setTolerance(tolerance_);
+  const StepStats step = session_.solver().update();
   solveScope.reset();
   if (step.iterations > 0) {
     lastStep_ = step;
@@ -212,7 +215,10 @@ bool EditorApp::frame() {
   panelScope.reset();
 
   settings_.camera = camera_;
-  settings_.ssao = panels_.ssao && !(panels_.lightWhileDragging && tools_.dragging());
+  settings_.ssao = panels_.ssao;
+  // While something moves, interactive frames (one sample, no SSAO); full ones at rest.
+  const bool atRest = restTracker_.atRest(settings_.camera, session_.pose(), tools_.dragging());
+  settings_.interactive = panels_.lightWhileDragging && !atRest;
   const auto overlay = [](const vk::raii::CommandBuffer& c) {
     ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), *c);
   };

@@ -178,7 +178,7 @@ void EditorApp::drawPanels() {
   flow("Home (F)");
   if (button("Home (F)")) homeView();
   if (button("Converge")) {
-    lastStep_ = session_.solver().step(2000, 1e-9);
+    lastStep_ = session_.solver().converge(1e-9);
     poseDirty_ = true;
     setStatus(lastStep_.iterations > 0
                   ? "converged after " + std::to_string(lastStep_.iterations) + " iterations"
@@ -197,7 +197,7 @@ void EditorApp::drawPanels() {
   flow("[] rest wire");
   ImGui::Checkbox("rest wire", &settings_.showRest);
   widgets_.note("rest wire");
-  ImGui::Checkbox("no SSAO while dragging", &panels_.lightWhileDragging);
+  ImGui::Checkbox("cheaper frames while moving", &panels_.lightWhileDragging);
   widgets_.note("no SSAO while dragging");
   ImGui::Checkbox("distortion map (M)", &panels_.distortion);
   widgets_.note("distortion map");

@@ -2,104 +2,111 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 
 namespace engine::ui {
 
-SolverDriver::SolverDriver(const arap::ArapModel& model, arap::LocalStep& local)
-    : model_(model), deformer_(model, local) {}
-
-SolverDriver::~SolverDriver() {
-  if (pending_.valid()) pending_.wait();
+SolverDriver::SolverDriver(const arap::ArapModel& model, arap::LocalStep& local,
+                           arap::SessionOptions options)
+    : model_(model),
+      options_(options),
+      session_(std::make_unique<arap::Session>(model, local, options)) {
+  snapshot_ = session_->latest();
+  pose_ = snapshot_.positions;
 }
+
+SolverDriver::~SolverDriver() = default;
 
 void SolverDriver::setConstraints(const arap::Constraints& constraints) {
   wanted_ = constraints;
-  wantedMask_ = constraints.constrainedMask(model_.rest.vertexCount());
-  if (std::none_of(wantedMask_.begin(), wantedMask_.end(), [](auto m) { return m != 0; })) {
-    following_ = false;
-    status_ = "no constraints yet";
-    return;
-  }
-  if (wantedMask_ == installedMask_ && deformer_.system()) {
-    deformer_.setTargets(wanted_);
-    following_ = true;
-    status_.clear();
-    return;
-  }
-  following_ = false;
-  if (pending_.valid()) return;  // poll() starts the next build when this one lands
-  startBuild(wanted_, wantedMask_);
-}
-
-void SolverDriver::startBuild(const arap::Constraints& constraints,
-                              std::vector<std::uint8_t> mask) {
-  pendingConstraints_ = constraints;
-  pendingMask_ = std::move(mask);
-  status_.clear();
-  // The model outlives the driver, whose destructor waits for the worker.
-  pending_ = std::async(std::launch::async,
-                        [this, mask = pendingMask_] { return arap::System::build(model_, mask); });
+  auto mask = constraints.constrainedMask(model_.rest.vertexCount());
+  if (mask != wantedMask_) maskChanging_ = true;
+  wantedMask_ = std::move(mask);
+  anyConstraint_ = std::any_of(wantedMask_.begin(), wantedMask_.end(), [](auto m) { return m; });
+  // With nothing constrained the session refuses the system and stops iterating; status()
+  // reports the editor's starting state instead of that refusal.
+  constraintsChange_ = session_->setConstraints(constraints);
 }
 
 void SolverDriver::restorePose(const arap::Positions& pose) {
-  deformer_.setPositions(pose);
-  if (pending_.valid() || !following_) pendingPose_ = pose;
+  auto shown = std::make_shared<arap::Positions>(pose);
+  if (anyConstraint_) wanted_.applyTargets(model_.rest.positions, *shown);
+  pose_ = std::move(shown);
+  poseChange_ = session_->setPose(pose);
 }
 
 void SolverDriver::resetPose() {
-  pendingPose_.reset();
-  deformer_.resetPose();
+  restorePose(model_.rest.positions);
 }
 
 void SolverDriver::poll(bool wait) {
-  if (!pending_.valid()) return;
-  if (!wait && pending_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
-  auto built = pending_.get();
-  const bool anyWanted =
-      std::any_of(wantedMask_.begin(), wantedMask_.end(), [](auto m) { return m != 0; });
-  if (pendingMask_ != wantedMask_) {
-    // The constrained set changed while this one was being built: drop it. The installed
-    // system keeps serving (it may even be the wanted one again).
-    if (anyWanted && !(wantedMask_ == installedMask_ && deformer_.system())) {
-      startBuild(wanted_, wantedMask_);
-      if (wait) poll(true);
-    }
-    return;
-  }
-  if (!built) {
-    status_ = built.error().message;
-    following_ = false;
-    return;
-  }
-  ++builds_;
-  installedMask_ = pendingMask_;
-  deformer_.setSystem(std::move(built.value()), wanted_);
-  following_ = true;
-  status_.clear();
-  if (pendingPose_) deformer_.setPositions(*pendingPose_);
-  pendingPose_.reset();
+  auto ready = [&](const arap::SessionSnapshot& s) {
+    return s.change >= std::max(constraintsChange_, poseChange_) && !s.factoring;
+  };
+  arap::SessionSnapshot s = session_->latest();
+  while (wait && !ready(s)) s = session_->wait(std::chrono::milliseconds(5));
+  snapshot_ = std::move(s);
+  if (snapshot_.change >= constraintsChange_) maskChanging_ = false;
+  // A snapshot from before our last pose change would show the old pose for a frame.
+  if (snapshot_.change >= poseChange_) pose_ = snapshot_.positions;
 }
 
-StepStats SolverDriver::step(int iterations, double tolerance) {
+StepStats SolverDriver::update() {
+  poll(false);
   StepStats stats;
-  if (!following_) return stats;
-  double previous = -1;
-  for (int i = 0; i < iterations; ++i) {
-    const arap::IterationStats it = deformer_.iterate();
-    ++stats.iterations;
-    stats.localMs += it.localMs;
-    stats.solveMs += it.globalMs;
-    stats.energy = it.energy;
-    if (tolerance > 0 && previous >= 0 && std::abs(it.energy - previous) <= tolerance * previous)
-      break;
-    previous = it.energy;
+  if (snapshot_.version != lastVersion_ && following()) {
+    stats.iterations = snapshot_.iterations;  // since the last change; the panel plots rates
+    stats.localMs = snapshot_.last.localMs;
+    stats.solveMs = snapshot_.last.globalMs;
   }
+  stats.energy = snapshot_.energy;
+  lastVersion_ = snapshot_.version;
   return stats;
 }
 
-double SolverDriver::energy() {
-  return deformer_.energy();
+StepStats SolverDriver::converge(double tolerance, int maxIterations) {
+  StepStats stats;
+  if (!anyConstraint_) return stats;
+  arap::SessionOptions once = options_;
+  once.deformer.tolerance = tolerance;
+  once.maxIterations = maxIterations;
+  session_->setOptions(once);
+  const auto done = session_->wait();
+  session_->setOptions(options_);  // the session's own rule again (it stops at once if met)
+  snapshot_ = done;
+  maskChanging_ = false;
+  pose_ = done.positions;
+  stats.iterations = done.iterations;
+  stats.localMs = done.last.localMs;
+  stats.solveMs = done.last.globalMs;
+  stats.energy = done.energy;
+  lastVersion_ = done.version;
+  return stats;
+}
+
+void SolverDriver::setTolerance(double tolerance) {
+  if (tolerance == options_.deformer.tolerance) return;
+  options_.deformer.tolerance = tolerance;
+  session_->setOptions(options_);
+}
+
+void SolverDriver::setAcceleration(arap::Acceleration acceleration) {
+  if (acceleration == options_.deformer.acceleration) return;
+  options_.deformer.acceleration = acceleration;
+  session_->setOptions(options_);
+}
+
+bool SolverDriver::rebuilding() const {
+  return anyConstraint_ && (snapshot_.factoring || maskChanging_);
+}
+
+bool SolverDriver::following() const {
+  return anyConstraint_ && !rebuilding() && snapshot_.error.empty() && snapshot_.system;
+}
+
+std::string SolverDriver::status() const {
+  if (!anyConstraint_) return "no constraints yet";
+  if (following() || rebuilding()) return {};
+  return snapshot_.error;
 }
 
 }  // namespace engine::ui

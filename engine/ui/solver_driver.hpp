@@ -1,73 +1,85 @@
 #pragma once
-// Keeps the Deformer following the editing state. Moving targets only updates right-hand
-// sides; a change of the constrained set builds a new System on a worker thread while the old
-// one keeps serving, and the new one is installed by poll() once it is ready.
+// Keeps the editor's solve following the editing state, through the library's solving session
+// (arap::Session): the solve runs on the session's worker thread, so a frame never waits for a
+// factorization or an iteration. The driver turns the session's snapshots into what a frame
+// draws and the panels show, and keeps the editor's view consistent right after an edit (a
+// restored pose shows at once, not when the worker gets to it).
 #include <cstdint>
-#include <future>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "arap/constraints.hpp"
-#include "arap/deformer.hpp"
 #include "arap/model.hpp"
+#include "arap/session.hpp"
 #include "arap/system.hpp"
 
 namespace engine::ui {
 
 struct StepStats {
-  int iterations = 0;
-  double localMs = 0;
+  int iterations = 0;  // iterations the worker finished since the last update()
+  double localMs = 0;  // of the last of them
   double solveMs = 0;
   double energy = 0;
 };
 
 class SolverDriver {
  public:
-  /// `model` and `local` must outlive the driver.
-  SolverDriver(const arap::ArapModel& model, arap::LocalStep& local);
+  /// `model` and `local` must outlive the driver; `local` is used on the session's thread.
+  SolverDriver(const arap::ArapModel& model, arap::LocalStep& local,
+               arap::SessionOptions options = {});
   ~SolverDriver();
   SolverDriver(const SolverDriver&) = delete;
   SolverDriver& operator=(const SolverDriver&) = delete;
 
   /// The constraints to follow from now on.
   void setConstraints(const arap::Constraints& constraints);
-  /// Puts back a pose (#V by 3), e.g. on undo; applied again when a pending system arrives.
+  /// Puts back a pose (#V by 3), e.g. on undo; positions() shows it at once.
   void restorePose(const arap::Positions& pose);
   void resetPose();
-  /// Installs a finished system; with `wait`, blocks for the one being built (replay mode).
+  /// Takes in the session's latest snapshot. With `wait` (scripted replays), first waits until
+  /// the session has taken in every change and has a factor for the current constraints —
+  /// never for iterations.
   void poll(bool wait);
-  /// Up to `iterations` local/global iterations (none while no system fits the constraints);
-  /// stops early when the relative energy change is at most `tolerance` (> 0).
-  StepStats step(int iterations, double tolerance = 0);
+  /// A frame's update: poll(false), then what the worker did since the last update.
+  StepStats update();
+  /// Blocks until the session has converged under `tolerance` (or stopped after
+  /// `maxIterations` since the last change, when > 0), then goes back to the session's own
+  /// tolerance. For the toolbox's Converge button and the `converge` replay event.
+  StepStats converge(double tolerance, int maxIterations = 0);
+  /// The stopping rule's tolerance for the solve (see arap/convergence.hpp).
+  void setTolerance(double tolerance);
+  double tolerance() const { return options_.deformer.tolerance; }
+  void setAcceleration(arap::Acceleration acceleration);
 
-  const arap::Positions& positions() const { return deformer_.positions(); }
-  bool rebuilding() const { return pending_.valid(); }
+  const arap::Positions& positions() const { return *pose_; }
+  bool rebuilding() const;
   /// The solver follows the current constraints (a system for their constrained set is in).
-  bool following() const { return following_; }
+  bool following() const;
+  /// Converged under the stopping rule for the current constraints.
+  bool converged() const { return following() && snapshot_.converged; }
+  /// Iterations since the last change.
+  int iterations() const { return snapshot_.iterations; }
   /// Why nothing is solved (empty when following or rebuilding).
-  const std::string& status() const { return status_; }
-  const arap::System* system() const { return deformer_.system().get(); }
-  double energy();
-  /// Counts how many systems were installed (for the panel and tests).
-  int builds() const { return builds_; }
+  std::string status() const;
+  const arap::System* system() const { return snapshot_.system.get(); }
+  double energy() const { return snapshot_.energy; }
+  /// How many systems the session built (for the panel and tests).
+  int builds() const { return session_->builds(); }
 
  private:
-  void startBuild(const arap::Constraints& constraints, std::vector<std::uint8_t> mask);
-
   const arap::ArapModel& model_;
-  arap::Deformer deformer_;
-  arap::Constraints wanted_;
+  arap::SessionOptions options_;
+  std::unique_ptr<arap::Session> session_;
+  arap::SessionSnapshot snapshot_;
+  std::shared_ptr<const arap::Positions> pose_;  // what positions() shows
   std::vector<std::uint8_t> wantedMask_;
-  std::vector<std::uint8_t> installedMask_;  // the deformer's system's constrained set
-  std::future<arap::Result<std::shared_ptr<const arap::System>>> pending_;
-  arap::Constraints pendingConstraints_;
-  std::vector<std::uint8_t> pendingMask_;
-  std::optional<arap::Positions> pendingPose_;
-  bool following_ = false;
-  std::string status_ = "no constraints yet";
-  int builds_ = 0;
+  arap::Constraints wanted_;
+  bool anyConstraint_ = false;
+  bool maskChanging_ = false;            // a new constrained set the session has not taken in yet
+  std::uint64_t constraintsChange_ = 0;  // the session's number of our last setConstraints
+  std::uint64_t poseChange_ = 0;         // ... of our last restorePose or resetPose
+  std::uint64_t lastVersion_ = 0;        // snapshot version of the last update()
 };
 
 }  // namespace engine::ui

@@ -92,8 +92,12 @@ TEST(EditPanels, ToolboxChangesWeightsSavesAndUndoes) {
   ASSERT_TRUE(saved && edited) << r.err;
   EXPECT_EQ(saved->positions.rows(), tube.positions.rows());
   EXPECT_GT((saved->positions - tube.positions).cwiseAbs().maxCoeff(), 0.05);
-  // Undo took the drag back: the pose before it, exactly.
-  EXPECT_TRUE(test::readText(dir / "undone.obj") == test::readText(dir / "before.obj"));
+  // Undo took the drag back: the pose before it (which the solver, running on its own thread,
+  // may have refined by round-off since).
+  auto undone = arap::readMesh(dir / "undone.obj");
+  auto before = arap::readMesh(dir / "before.obj");
+  ASSERT_TRUE(undone && before);
+  EXPECT_LT((undone->positions - before->positions).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_NE(r.err.find("undid: move handle"), std::string::npos) << r.err;
 }
 

@@ -32,8 +32,9 @@ TEST(EditSession, OpensEditsUndoesAndSaves) {
   session.state() = fromConstraints(bend.constraints, n);
   session.commit("bend", before, poseBefore);
   session.solver().poll(true);
-  const StepStats stats = session.solver().step(50);
-  EXPECT_EQ(stats.iterations, 50);
+  const StepStats stats = session.solver().converge(1e-8);
+  EXPECT_GT(stats.iterations, 0);
+  EXPECT_TRUE(session.solver().converged());
   EXPECT_GT(stats.energy, 0.0);
   EXPECT_TRUE(session.undoStack().dirty());
 
@@ -66,7 +67,7 @@ TEST(EditSession, FallsBackToTheCpuAndKeepsThePoseWhenReconfigured) {
   EXPECT_FALSE(opened);  // said why, and runs on the CPU
   ASSERT_TRUE(session.loaded());
   session.solver().poll(true);
-  session.solver().step(20);
+  session.solver().converge(1e-8);
   const arap::Positions pose = session.pose();
   ASSERT_TRUE(session.configure(arap::EnergyType::Spokes, arap::WeightType::Uniform, "cpu"));
   EXPECT_EQ(session.model().weightType, arap::WeightType::Uniform);

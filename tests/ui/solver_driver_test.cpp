@@ -1,4 +1,6 @@
-// The solver driver: refactoring on a worker thread only when the constrained set changes.
+// The solver driver: the editor's view of the solving session. Refactors only when the
+// constrained set changes, shows a restored pose at once, drops overtaken builds, reports a
+// refused system, and converges on its own thread.
 #include <gtest/gtest.h>
 
 #include "arap/scenario.hpp"
@@ -31,7 +33,7 @@ TEST(SolverDriver, RebuildsOnlyWhenTheConstrainedSetChanges) {
   Fixture f;
   SolverDriver driver(f.model, *f.local);
   EXPECT_FALSE(driver.following());
-  EXPECT_EQ(driver.step(4).iterations, 0);  // nothing to solve yet
+  EXPECT_EQ(driver.status(), "no constraints yet");
 
   driver.setConstraints(f.bend(0.2));
   EXPECT_TRUE(driver.rebuilding());
@@ -39,16 +41,18 @@ TEST(SolverDriver, RebuildsOnlyWhenTheConstrainedSetChanges) {
   EXPECT_FALSE(driver.rebuilding());
   EXPECT_TRUE(driver.following());
   EXPECT_EQ(driver.builds(), 1);
-  EXPECT_EQ(driver.step(4).iterations, 4);
+  EXPECT_GT(driver.converge(1e-9).iterations, 0);
+  EXPECT_TRUE(driver.converged());
 
   driver.setConstraints(f.bend(0.3));  // targets only
   EXPECT_FALSE(driver.rebuilding());
+  EXPECT_TRUE(driver.following());
+  driver.converge(1e-9);
   EXPECT_EQ(driver.builds(), 1);
-  driver.step(2);
   const auto handle = f.bend(0.3).handles[0].vertices[0];
   EXPECT_NEAR(driver.positions()(handle, 1), f.model.rest.positions(handle, 1) + 0.3, 1e-12);
 
-  // A new constrained set: the old system keeps serving until the new one is in.
+  // A new constrained set: rebuilding until the new factor is in.
   driver.setConstraints(f.bend(0.3, -0.5));
   EXPECT_TRUE(driver.rebuilding());
   EXPECT_FALSE(driver.following());
@@ -57,22 +61,23 @@ TEST(SolverDriver, RebuildsOnlyWhenTheConstrainedSetChanges) {
   EXPECT_TRUE(driver.following());
 }
 
-TEST(SolverDriver, RestoredPoseSurvivesTheRebuild) {
+TEST(SolverDriver, ARestoredPoseShowsAtOnceAndIsKept) {
   // As an undo does: back to earlier constraints and the pose solved under them.
   Fixture f;
   SolverDriver driver(f.model, *f.local);
   driver.setConstraints(f.bend(0.2, -0.5));
-  driver.poll(true);
-  driver.step(10);
+  driver.converge(1e-10);
   const arap::Positions pose = driver.positions();
   driver.setConstraints(f.bend(0.2));
-  driver.poll(true);
-  driver.step(10);
+  driver.converge(1e-10);
   ASSERT_NE(driver.positions(), pose);
   driver.setConstraints(f.bend(0.2, -0.5));
   driver.restorePose(pose);
+  EXPECT_EQ(driver.positions(), pose);  // before the worker has even seen it
   driver.poll(true);
-  EXPECT_EQ(driver.positions(), pose);
+  driver.converge(1e-10);
+  // Already converged for these constraints: the session barely moves it.
+  EXPECT_LT((driver.positions() - pose).cwiseAbs().maxCoeff(), 1e-8);
 }
 
 TEST(SolverDriver, ABuildOvertakenByAnotherEditIsDropped) {
@@ -80,13 +85,11 @@ TEST(SolverDriver, ABuildOvertakenByAnotherEditIsDropped) {
   SolverDriver driver(f.model, *f.local);
   driver.setConstraints(f.bend(0.2));
   driver.poll(true);
-  driver.setConstraints(f.bend(0.2, -0.5));  // starts a build...
-  driver.setConstraints(f.bend(0.25));       // ...then back to the installed set
+  driver.setConstraints(f.bend(0.2, -0.5));  // a new set...
+  driver.setConstraints(f.bend(0.25));       // ...then back to the installed one
+  driver.converge(1e-9);
+  EXPECT_EQ(driver.builds(), 1);  // the stale build, if started, was not installed
   EXPECT_TRUE(driver.following());
-  driver.poll(true);  // the stale build is dropped, not installed
-  EXPECT_EQ(driver.builds(), 1);
-  EXPECT_TRUE(driver.following());
-  driver.step(3);
   const auto handle = f.bend(0.25).handles[0].vertices[0];
   EXPECT_NEAR(driver.positions()(handle, 1), f.model.rest.positions(handle, 1) + 0.25, 1e-12);
 }
@@ -99,7 +102,19 @@ TEST(SolverDriver, RefusedSystemIsReported) {
   driver.setConstraints(all);  // no free vertex
   driver.poll(true);
   EXPECT_FALSE(driver.following());
-  EXPECT_FALSE(driver.status().empty());
+  EXPECT_NE(driver.status().find("no free vertex"), std::string::npos) << driver.status();
+}
+
+TEST(SolverDriver, UpdateNeverBlocksAndTheWorkerStopsWhenConverged) {
+  Fixture f;
+  SolverDriver driver(f.model, *f.local);
+  driver.setConstraints(f.bend(0.2));
+  for (int frame = 0; frame < 10000 && !driver.converged(); ++frame) driver.update();
+  driver.converge(driver.tolerance());
+  ASSERT_TRUE(driver.converged());
+  const int iterations = driver.iterations();
+  for (int frame = 0; frame < 20; ++frame) EXPECT_EQ(driver.update().iterations, 0);
+  EXPECT_EQ(driver.iterations(), iterations);
 }
 
 }  // namespace
