@@ -73,7 +73,9 @@ void registerEdit(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--profile", args->profile, "write per-frame timings (JSON)");
   cmd->add_option("--window", args->window, "window size WIDTHxHEIGHT (default 1280x800)");
   cmd->add_option("--backend", args->backend, "local step: cpu, gpu or auto");
-  cmd->add_option("--iterations", args->iterations, "iterations per frame")
+  cmd->add_option("--iterations", args->iterations,
+                  "ignored (the solve runs on its own thread until converged); kept so that "
+                  "older command lines still work")
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--present", args->present,
                   "fifo or mailbox (default: fifo in a session, mailbox in a replay)");

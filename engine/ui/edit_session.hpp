@@ -84,6 +84,8 @@ class EditSession {
 
   const std::filesystem::path& meshPath() const { return meshPath_; }
   double srAlpha() const { return srAlpha_; }
+  /// sr_arap's α for the next configure().
+  void setSrAlpha(double alpha) { srAlpha_ = alpha; }
   /// restEdgeEnergy of the model: the scale of the energy readout.
   double restEnergy() const { return restEnergy_; }
 

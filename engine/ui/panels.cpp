@@ -131,8 +131,12 @@ void EditorApp::drawPanels() {
   ImGui::PushItemWidth(std::floor(column - 90.0f));
   ImGui::TextWrapped("%zu vertices, %zu faces", session_.model().rest.vertexCount(),
                      session_.model().rest.faceCount());
-  ImGui::SliderInt("iter/frame", &options_.iterationsPerFrame, 0, 32);
-  widgets_.note("iter/frame");
+  // The solve runs on its own thread until converged; these set how it stops and how fast.
+  bool anderson = session_.solver().acceleration() == arap::Acceleration::Anderson;
+  if (ImGui::Checkbox("accelerate", &anderson))
+    session_.solver().setAcceleration(anderson ? arap::Acceleration::Anderson
+                                               : arap::Acceleration::None);
+  widgets_.note("accelerate");
   float tolerance = float(tolerance_);
   if (ImGui::InputFloat("tolerance", &tolerance, 0, 0, "%.1e"))
     tolerance_ = std::max(0.0, double(tolerance));
@@ -140,6 +144,14 @@ void EditorApp::drawPanels() {
   bool changed = comboNoted(widgets_, "backend", panels_.backend, kBackends, 2);
   changed |= comboNoted(widgets_, "energy", panels_.energy, kEnergies, 3);
   changed |= comboNoted(widgets_, "weights", panels_.weights, kWeights, 3);
+  if (session_.model().energyType == arap::EnergyType::SrArap) {
+    float alpha = float(session_.srAlpha());
+    // Applied when the slider is let go: each change rebuilds the model and its factor.
+    ImGui::SliderFloat("sr alpha", &alpha, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_Logarithmic);
+    if (ImGui::IsItemEdited()) session_.setSrAlpha(alpha);
+    changed |= ImGui::IsItemDeactivatedAfterEdit();
+    widgets_.note("sr alpha");
+  }
   if (changed) applyModelSettings();
   ImGui::Separator();
   // The solver's state changes on its own (a factor lands, the solve converges): its lines sit
@@ -148,9 +160,12 @@ void EditorApp::drawPanels() {
                     ImGuiWindowFlags_NoScrollbar);
   if (session_.solver().rebuilding())
     ImGui::TextColored({1.0f, 0.8f, 0.3f, 1.0f}, "rebuilding factor%s", ellipsis);
+  else if (session_.solver().converged())
+    ImGui::TextWrapped("converged after %d iterations", session_.solver().iterations());
   else if (session_.solver().following())
-    ImGui::TextWrapped("following (%zu free)",
-                       session_.solver().system() ? session_.solver().system()->freeCount() : 0);
+    ImGui::TextWrapped("solving (%zu free), iteration %d",
+                       session_.solver().system() ? session_.solver().system()->freeCount() : 0,
+                       session_.solver().iterations());
   else
     ImGui::TextWrapped("idle: %s", session_.solver().status().c_str());
   if (const arap::System* s = session_.solver().system())

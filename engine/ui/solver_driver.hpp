@@ -51,6 +51,7 @@ class SolverDriver {
   void setTolerance(double tolerance);
   double tolerance() const { return options_.deformer.tolerance; }
   void setAcceleration(arap::Acceleration acceleration);
+  arap::Acceleration acceleration() const { return options_.deformer.acceleration; }
 
   const arap::Positions& positions() const { return *pose_; }
   bool rebuilding() const;
