@@ -303,7 +303,9 @@ INSTANTIATE_TEST_SUITE_P(
                  ":13: vertex index -1 out of range (3 vertices)"},
         BadInput{"inf.ply", kPlyHead + "0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n",
                  ":11: non-finite coordinate"},
-        BadInput{"short.ply", kPlyHead + "0 0 0\n1 0\n", ":11: too few values"},
+        // Fewer data lines than the header's rows: named before any line is read.
+        BadInput{"short.ply", kPlyHead + "0 0 0\n1 0\n",
+                 ": the header claims 3 'vertex' rows, but the data has only 2 lines"},
         BadInput{"long.ply", kPlyHead + kPlyVertices + "3 0 1 2 9\n", ":13: too many values"},
         BadInput{"cut.ply", kPlyHead + kPlyVertices, ": file ends inside element 'face'"},
         BadInput{"noface.ply",
