@@ -18,7 +18,6 @@
 #include "mesh_readers.hpp"
 
 namespace arap {
-namespace {
 
 std::string lowerExtension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
@@ -26,6 +25,8 @@ std::string lowerExtension(const std::filesystem::path& path) {
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
+
+namespace {
 
 void appendNumber(std::string& out, double value) {
   // Shortest digits that read back to the same double.

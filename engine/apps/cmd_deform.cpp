@@ -30,8 +30,7 @@ struct DeformArgs {
 };
 
 bool writableMeshExtension(const std::filesystem::path& p) {
-  auto ext = p.extension().string();
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = arap::lowerExtension(p);
   return ext == ".obj" || ext == ".ply";
 }
 

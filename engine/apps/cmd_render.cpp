@@ -43,12 +43,6 @@ struct RenderArgs {
 
 constexpr std::uint32_t kMaxSide = 8192;
 
-std::string lowerExtension(const std::filesystem::path& p) {
-  std::string ext = p.extension().string();
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 /// Per-vertex flags from the constraints; a vertex in a handle shows as a handle.
 std::vector<engine::render::VertexFlag> constraintFlags(const arap::Constraints& c,
                                                         std::size_t vertexCount) {
@@ -135,13 +129,13 @@ int runRender(const RenderArgs& args) {
   const std::filesystem::path output = args.output.empty()
                                            ? std::filesystem::path(input.stem().string() + ".png")
                                            : std::filesystem::path(args.output);
-  if (lowerExtension(output) != ".png")
+  if (arap::lowerExtension(output) != ".png")
     return badInput("-o " + output.string() + ": must end in .png");
 
   arap::Mesh rest;
   arap::Positions pose;
   std::vector<r::VertexFlag> flags;
-  if (lowerExtension(input) == ".json") {
+  if (arap::lowerExtension(input) == ".json") {
     arap::trace::Scope scope("load and deform", "load");
     DeformOptions options;
     options.scenarioPath = input;

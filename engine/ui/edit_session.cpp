@@ -15,12 +15,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string lowerExtension(const fs::path& p) {
-  std::string ext = p.extension().string();
-  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 /// A failure message for a mesh with nothing to draw, or empty.
 std::string emptyMesh(const arap::Mesh& mesh, const std::string& name) {
   if (mesh.faceCount() == 0) return name + ": the mesh has no triangles";
@@ -42,7 +36,7 @@ arap::Result<Document> readDocument(const fs::path& input, const fs::path& meshR
     doc.meshPath = "tube.obj";
     return doc;
   }
-  if (lowerExtension(input) == ".json") {
+  if (arap::lowerExtension(input) == ".json") {
     auto scenario = arap::loadScenario(input);
     if (!scenario) return scenario.error();
     auto path = arap::resolveMeshPath(*scenario, input, meshRoot);

@@ -6,21 +6,12 @@
 
 #include <imgui.h>
 
+#include "arap/mesh_io.hpp"
 #include "engine/ui/editor_app.hpp"
 
 namespace engine::ui {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-std::string lowerExtension(const fs::path& p) {
-  std::string ext = p.extension().string();
-  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
-}  // namespace
 
 arap::Result<void> EditorApp::openFile(const fs::path& path) {
   auto doc = readDocument(path, {});
@@ -57,7 +48,7 @@ arap::Result<void> EditorApp::openFile(const fs::path& path) {
 
 arap::Result<void> EditorApp::saveAs(const fs::path& path) {
   const fs::path target = fs::absolute(path);
-  const std::string ext = lowerExtension(target);
+  const std::string ext = arap::lowerExtension(target);
   if (ext == ".json") {
     if (auto r = session_.saveScenario(target); !r) return r;
     std::snprintf(panels_.scenarioPath, sizeof panels_.scenarioPath, "%s", target.string().c_str());

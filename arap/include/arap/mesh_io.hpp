@@ -16,6 +16,9 @@
 
 namespace arap {
 
+/// The file's extension in lower case, with its dot (".obj"); empty when it has none.
+std::string lowerExtension(const std::filesystem::path& path);
+
 /// Reads OBJ, PLY, OFF or STL by extension. An unusable mesh (unreadable, not a regular file, no
 /// faces, an index out of range, a non-finite coordinate, a malformed line) is an Error
 /// "FILE:LINE: what is wrong" (the line is left out where the format has none to give).
