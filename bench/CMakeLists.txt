@@ -5,3 +5,9 @@ foreach(part gpu render)
     add_subdirectory(${part})
   endif()
 endforeach()
+
+# The CGAL peer benchmark, only where CGAL is installed (it is no dependency of the project).
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  add_subdirectory(cgal)
+endif()
