@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package the build, the tests and the tools need. Idempotent, no prompts.
+# Usage: scripts/setup.sh [--with-cgal]
 set -euo pipefail
 packages=(
   cmake g++ make pkg-config
@@ -12,6 +13,14 @@ packages=(
   fonts-dejavu-core
   clang libclang-rt-14-dev
 )
+# Opt-in extras that no target requires: --with-cgal adds CGAL (header only) for the peer
+# benchmark in bench/cgal.
+for arg in "$@"; do
+  case "$arg" in
+    --with-cgal) packages+=(libcgal-dev) ;;
+    *) echo "setup.sh: unknown option '$arg' (known: --with-cgal)" >&2; exit 2 ;;
+  esac
+done
 sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 missing=()
