@@ -18,6 +18,29 @@ if(ARAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Instruction set for every target. With AVX2 and FMA (x86-64-v3: Haswell, Zen and later) the
+# local step's loops and Eigen's small-matrix algebra run about a third fewer instructions
+# (measured at indorelax). AUTO takes x86-64-v3 when the machine that configures the build has
+# it, so a build runs where it was built; NONE leaves the compiler's default (any x86-64), and
+# any other value is passed to -march. Every target gets the same flag: Eigen's alignment
+# depends on it, so objects built with different ones must not be linked together.
+set(ARAP_ARCH AUTO CACHE STRING "-march for every target: AUTO, NONE or a -march value")
+set(arap_march ${ARAP_ARCH})
+if(arap_march STREQUAL "AUTO")
+  set(arap_march NONE)
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+    try_run(arap_cpu_run arap_cpu_compiled SOURCE_FROM_CONTENT cpu_check.cpp
+            "int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\") ? 0 : 1; }")
+    if(arap_cpu_compiled AND arap_cpu_run EQUAL 0)
+      set(arap_march x86-64-v3)
+    endif()
+  endif()
+endif()
+if(NOT arap_march STREQUAL "NONE")
+  add_compile_options(-march=${arap_march})
+endif()
+message(STATUS "arap: -march=${arap_march}")
+
 # libFuzzer targets (fuzz/): clang only; everything is instrumented for coverage and sanitized.
 option(ARAP_FUZZ "Build the libFuzzer targets in fuzz/ (clang, ASan + UBSan)" OFF)
 if(ARAP_FUZZ)

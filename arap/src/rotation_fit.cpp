@@ -142,7 +142,8 @@ Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& s, Eigen::Quaterniond
     const double o0 = inv * (c00 * h0 + c01 * h1 + c02 * h2);
     const double o1 = inv * (c01 * h0 + c11 * h1 + c12 * h2);
     const double o2 = inv * (c02 * h0 + c12 * h1 + c22 * h2);
-    if (o0 * o0 + o1 * o1 + o2 * o2 > 1.0) break;  // too long a step for the model to hold
+    const double length2 = o0 * o0 + o1 * o1 + o2 * o2;
+    if (length2 > 1.0) break;  // too long a step for the model to hold
     // q ← q ⊗ (1, ω/2), then normalised.
     const double hx = 0.5 * o0, hy = 0.5 * o1, hz = 0.5 * o2;
     const double nw = w - x * hx - y * hy - z * hz;
@@ -151,6 +152,16 @@ Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& s, Eigen::Quaterniond
     const double nz = z + w * hz + x * hy - y * hx;
     const double scale = 1.0 / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
     w = nw * scale, x = nx * scale, y = ny * scale, z = nz * scale;
+    // Quadratic convergence: after a step of length |ω| the error is about |ω|², scaled by
+    // how far H is from a multiple of the identity (det H / (tr H / 3)³ is 1 for a round
+    // one-ring and small for a nearly collinear one). A step under 1e-7 leaves an error under
+    // 1e-14, below the gradient test's, so return without paying for one more evaluation just
+    // to pass that test (it saves one of the usual two or three per vertex and iteration).
+    const double traceH = a00 + a11 + a22;
+    if (length2 <= 1e-14 * (27.0 * det / (traceH * traceH * traceH))) {
+      guess = Eigen::Quaterniond(w, x, y, z);
+      return guess.toRotationMatrix();
+    }
   }
   Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
   r = closestRotation(s, basis);
