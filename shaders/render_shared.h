@@ -50,7 +50,7 @@ struct NormalsPush {
 struct MeshPush {
   mat4 view;
   vec4 proj;
-  vec4 wireColor;  // rest-pose wireframe: linear rgb, alpha
+  vec4 wireColor;  // wireframes: linear rgb, alpha
 };
 
 struct PostPush {

@@ -1,6 +1,6 @@
 #version 450
-// Rest-pose wireframe: edges as a line list, pulled slightly towards the camera so that lines
-// on an undeformed part are not hidden by the surface they lie on.
+// Wireframes (of the rest pose, of the mesh as drawn): edges as a line list, pulled slightly
+// towards the camera so that lines on the surface they lie on are not hidden by it.
 #include "render_shared.h"
 
 layout(location = 0) in vec3 inPosition;

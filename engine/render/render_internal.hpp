@@ -125,7 +125,7 @@ struct RenderMesh::Impl {
   const gpu::Buffer& normals;    // mesh's #V × 3 float, written by the normals shader
   gpu::Buffer flags;             // #V uint32
   gpu::Buffer restPositions;     // #V × 3 float
-  gpu::Buffer edges;             // #E × 2 uint32, the rest pose's wireframe
+  gpu::Buffer edges;             // #E × 2 uint32, both wireframes' index buffer
   vk::Buffer drawPositions;      // the buffer drawn: the mesh's positions, or the caller's
 
   // The sets are freed before their pool.

@@ -28,6 +28,8 @@ constexpr glm::vec4 kBackgroundBottom(0.045f, 0.05f, 0.06f, 1.0f);
 // Rest-pose wireframe: everywhere, then again where not hidden by the surface.
 constexpr glm::vec4 kWireHiddenColor(0.05f, 0.30f, 0.95f, 0.12f);
 constexpr glm::vec4 kWireColor(0.05f, 0.30f, 0.95f, 0.25f);
+// The current mesh's edges: dark, half covering, so that they read on every vertex colour.
+constexpr glm::vec4 kPoseWireColor(0.0f, 0.0f, 0.0f, 0.5f);
 
 glm::vec4 projectionParameters(const Camera& camera) {
   const glm::dmat4 p = camera.projection();
@@ -208,6 +210,14 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     cmd.bindVertexBuffers(0, buffers, offsets);
     cmd.bindIndexBuffer(m.triangles.handle(), 0, vk::IndexType::eUint32);
     cmd.drawIndexed(3 * m.triangleCount, 1, 0, 0, 0);
+    if (settings.showWire && m.edgeCount > 0) {
+      cmd.bindVertexBuffers(0, m.drawPositions, vk::DeviceSize(0));
+      cmd.bindIndexBuffer(m.edges.handle(), 0, vk::IndexType::eUint32);
+      push.wireColor = kPoseWireColor;
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *scene.wire);
+      cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
+      cmd.drawIndexed(2 * m.edgeCount, 1, 0, 0, 0);
+    }
     if (settings.showRest && m.edgeCount > 0) {
       cmd.bindVertexBuffers(0, m.restPositions.handle(), vk::DeviceSize(0));
       cmd.bindIndexBuffer(m.edges.handle(), 0, vk::IndexType::eUint32);

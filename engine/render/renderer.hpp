@@ -1,7 +1,8 @@
 #pragma once
 // The mesh renderer. One frame is four kinds of pass, recorded into the caller's command buffer:
 //   1. normals (compute): per-vertex normals of the positions being drawn;
-//   2. scene (MSAA): the shaded mesh, its view normals and depth, and the rest-pose wireframe;
+//   2. scene (MSAA): the shaded mesh, its view normals and depth, and the wireframes (of the
+//      mesh as drawn, of the rest pose);
 //   3. SSAO at half resolution, then a two-pass depth-aware blur;
 //   4. final: background, colour × AO, then the caller's overlay (Dear ImGui) in the same
 //      classic VkRenderPass, into any image of the output format (offscreen or swapchain).
@@ -51,6 +52,9 @@ struct FrameSettings {
   double aoRadius = 0;
   /// Draw the rest pose as a faint wireframe over the scene.
   bool showRest = false;
+  /// Draw the edges of the mesh as drawn (the current pose) where the surface does not hide
+  /// them.
+  bool showWire = false;
   /// Debugging: show the blurred ambient occlusion term alone, in grey.
   bool showAoOnly = false;
   /// A cheaper frame for while the mesh or the view moves: one sample instead of the MSAA

@@ -88,6 +88,30 @@ void addToCurrentHandle(EditState& state, std::span<const std::uint32_t> vertice
   }
 }
 
+void removeFromHandles(EditState& state, std::span<const std::uint32_t> vertices,
+                       const arap::Positions& rest) {
+  if (vertices.empty()) return;
+  std::vector<std::uint32_t> removed(vertices.begin(), vertices.end());
+  std::sort(removed.begin(), removed.end());
+  for (int g = int(state.handles.size()) - 1; g >= 0; --g) {
+    auto& group = state.handles[std::size_t(g)];
+    const std::size_t before = group.vertices.size();
+    std::erase_if(group.vertices, [&](std::uint32_t v) {
+      return std::binary_search(removed.begin(), removed.end(), v);
+    });
+    if (group.vertices.size() == before) continue;
+    if (!group.vertices.empty()) {
+      updatePivot(group, rest);
+      continue;
+    }
+    state.handles.erase(state.handles.begin() + g);
+    if (g == state.currentHandle)
+      state.currentHandle = -1;
+    else if (g < state.currentHandle)
+      --state.currentHandle;
+  }
+}
+
 int handleOf(const EditState& state, std::uint32_t vertex) {
   for (std::size_t g = 0; g < state.handles.size(); ++g)
     if (std::binary_search(state.handles[g].vertices.begin(), state.handles[g].vertices.end(),

@@ -34,6 +34,10 @@ void newHandleGroup(EditState& state);
 /// it has not been rotated.
 void addToCurrentHandle(EditState& state, std::span<const std::uint32_t> vertices,
                         const arap::Positions& rest);
+/// Takes vertices out of whichever groups hold them; groups left empty are removed (the current
+/// index follows its group, or becomes -1 when that one goes). Pivots as for addToCurrentHandle.
+void removeFromHandles(EditState& state, std::span<const std::uint32_t> vertices,
+                       const arap::Positions& rest);
 /// Index of the group holding `vertex`, or -1.
 int handleOf(const EditState& state, std::uint32_t vertex);
 

@@ -216,6 +216,22 @@ class EditorApp final : public ToolHost {
   bool quitConfirmed_ = false;
   EditState gizmoBefore_;  // state when a handle-transform widget became active
   arap::Positions gizmoPoseBefore_;
+
+  // Brush, wireframe and screenshots (panels.cpp, viewport_overlay.cpp, editor_input.cpp). The
+  // wireframe is settings_.showWire. A screenshot (F12, the toolbox) is the next frame without
+  // the panels and the cursor's marks, written beside the scenario or mesh.
+  void selectionChanged() override { flagsDirty_ = true; }
+  void requestScreenshot();
+  /// This frame is the screenshot's (a replay's screenshot event in the same frame goes first).
+  bool screenshotFrame();
+  /// After present(), with its result: the status line tells where the screenshot went.
+  void reportScreenshot(const arap::Result<void>& written);
+  /// The first free "STEM_screenshot_NNN.png" beside the scenario (an absolute scenario path:
+  /// one opened or saved), else the mesh file, else in the working folder.
+  arap::Result<std::filesystem::path> nextScreenshotPath() const;
+  void drawBrush(ImDrawList* draw);
+  int screenshotAt_ = -1;  // the frame to take, or -1
+  std::filesystem::path screenshotFile_;
 };
 
 }  // namespace engine::ui

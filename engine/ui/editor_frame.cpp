@@ -222,8 +222,7 @@ bool EditorApp::frame() {
   const auto overlay = [](const vk::raii::CommandBuffer& c) {
     ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), *c);
   };
-  if (auto r = presenter_->present(*renderMesh_, settings_, overlay, screenshotPath_); !r)
-    std::fprintf(stderr, "%s\n", r.error().message.c_str());
+  reportScreenshot(presenter_->present(*renderMesh_, settings_, overlay, screenshotPath_));
   screenshotPath_.clear();
   if (presenter_->extent().width != camera_.width ||
       presenter_->extent().height != camera_.height) {

@@ -16,6 +16,8 @@ static_assert(kKeyEscape == GLFW_KEY_ESCAPE && kKeyEnter == GLFW_KEY_ENTER &&
               kKeyTab == GLFW_KEY_TAB && kKeyBackspace == GLFW_KEY_BACKSPACE);
 static_assert(kKeyRight == GLFW_KEY_RIGHT && kKeyUp == GLFW_KEY_UP && kKeyEnd == GLFW_KEY_END);
 static_assert(kKeyF1 == GLFW_KEY_F1 && kKeyF12 == GLFW_KEY_F12 && kKeySlash == GLFW_KEY_SLASH);
+static_assert(kKeyLeftBracket == GLFW_KEY_LEFT_BRACKET && kKeyBackslash == GLFW_KEY_BACKSLASH &&
+              kKeyRightBracket == GLFW_KEY_RIGHT_BRACKET);
 static_assert(kKeyLeftShift == GLFW_KEY_LEFT_SHIFT && kKeyRightSuper == GLFW_KEY_RIGHT_SUPER &&
               kKeyKeypadEnter == GLFW_KEY_KP_ENTER && kKeyLast == GLFW_KEY_LAST);
 static_assert(kMouseLeft == GLFW_MOUSE_BUTTON_LEFT && kMouseRight == GLFW_MOUSE_BUTTON_RIGHT &&
@@ -139,6 +141,14 @@ void EditorApp::onEvent(const InputEvent& e) {
   }
   if (press && e.key == kKeyM && !control) {
     panels_.distortion = !panels_.distortion;
+    return;
+  }
+  if (press && e.key == kKeyL && !control) {
+    settings_.showWire = !settings_.showWire;
+    return;
+  }
+  if (press && e.key == kKeyF12) {
+    requestScreenshot();
     return;
   }
   if (press && e.key == kKeyTab) {

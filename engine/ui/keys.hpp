@@ -48,6 +48,9 @@ enum Key : int {
   kKeyX,
   kKeyY,
   kKeyZ,
+  kKeyLeftBracket = 91,  // [
+  kKeyBackslash = 92,
+  kKeyRightBracket = 93,  // ]
   kKeyEscape = 256,
   kKeyEnter = 257,
   kKeyTab = 258,

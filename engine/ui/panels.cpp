@@ -116,6 +116,7 @@ void EditorApp::applyModelSettings() {
 }
 
 void EditorApp::drawPanels() {
+  if (screenshotFrame()) return;
   const float w = float(camera_.width);
   const float h = float(camera_.height);
   const float column = columnWidth(w);
@@ -181,6 +182,13 @@ void EditorApp::drawPanels() {
     return pressed;
   };
   if (button("Lasso (R)")) tools_.onKey(kKeyR, kPress, 0);
+  flow("Brush (B)");
+  // Lit while the brush is the left button's tool.
+  const bool brushOn = tools_.brushOn();
+  if (brushOn)
+    ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
+  if (button("Brush (B)")) tools_.onKey(kKeyB, kPress, 0);
+  if (brushOn) ImGui::PopStyleColor();
   flow("New handle (N)");
   if (button("New handle (N)")) tools_.onKey(kKeyN, kPress, 0);
   ImGui::BeginDisabled(!session_.undoStack().canUndo());
@@ -206,6 +214,14 @@ void EditorApp::drawPanels() {
     setStatus("pose reset to rest");
   }
   if (button("Reset constraints")) resetConstraints();
+  if (brushOn) {  // only while it is in hand: one row less for the rest of the time
+    float radius = float(tools_.brushRadius());
+    if (ImGui::SliderFloat("brush", &radius, float(ToolController::kMinBrushRadius),
+                           float(ToolController::kMaxBrushRadius), "%.0f px",
+                           ImGuiSliderFlags_Logarithmic))
+      tools_.setBrushRadius(radius);
+    widgets_.note("brush radius");
+  }
   ImGui::Separator();
   ImGui::Checkbox("SSAO", &panels_.ssao);
   widgets_.note("SSAO");
@@ -214,8 +230,11 @@ void EditorApp::drawPanels() {
   widgets_.note("rest wire");
   ImGui::Checkbox("cheaper frames while moving", &panels_.lightWhileDragging);
   widgets_.note("no SSAO while dragging");
+  ImGui::Checkbox("wireframe (L)", &settings_.showWire);
+  widgets_.note("wireframe");
   ImGui::Checkbox("distortion map (M)", &panels_.distortion);
   widgets_.note("distortion map");
+  if (button("Screenshot (F12)")) requestScreenshot();
   ImGui::Separator();
   if (button((std::string("Open") + ellipsis + "##open").c_str()))
     browser_.open(FileBrowser::Mode::Open, session_.meshPath().has_parent_path()
@@ -376,6 +395,7 @@ void EditorApp::drawQuitDialog() {
 }
 
 void EditorApp::drawStatusLine() {
+  if (screenshotFrame()) return;
   const float w = float(camera_.width);
   const float h = float(camera_.height);
   const float height = ImGui::GetFrameHeight();
@@ -420,6 +440,9 @@ void EditorApp::drawHelp() {
   static constexpr Row kRows[] = {
       {"R, left clicks, ENTER", "lasso the region that may deform (SPACE closes too, ESC drops)"},
       {"Shift / Ctrl + lasso", "add to / subtract from the region"},
+      {"B, left drag", "brush visible vertices into the region (Ctrl: out; B or ESC: done)"},
+      {"C held + brush", "into the current handle instead (Ctrl+C: out of the handles)"},
+      {"[ / ]", "smaller / larger brush"},
       {"C + click or drag", "add the vertex / visible vertices in a rectangle to the handle"},
       {"N", "start a new handle group"},
       {"left drag a handle vertex", "move its group in the view plane"},
@@ -435,9 +458,12 @@ void EditorApp::drawHelp() {
       {"Ctrl+Shift+S", "save as (scenario .json, or the deformed mesh)"},
       {"Ctrl+O, or drop a file", "open a mesh or a scenario"},
       {"M", "distortion map: each vertex's share of the energy"},
+      {"L", "wireframe of the deformed mesh"},
+      {"F12", "screenshot of the view (PNG beside the scenario or mesh)"},
       {"TAB", "hide or show the panels"},
       {"F1 or ?", "this help"},
   };
+  if (screenshotFrame()) return;
   const float w = float(camera_.width);
   const float h = float(camera_.height);
   ImGui::SetNextWindowPos({0.5f * w, 0.5f * h}, ImGuiCond_Always, {0.5f, 0.5f});

@@ -28,6 +28,8 @@ constexpr std::array kNamedKeys = {
     NamedKey{"TAB", kKeyTab},
     NamedKey{"BACKSPACE", kKeyBackspace},
     NamedKey{"SLASH", kKeySlash},
+    NamedKey{"LEFT_BRACKET", kKeyLeftBracket},
+    NamedKey{"RIGHT_BRACKET", kKeyRightBracket},
     NamedKey{"HOME", kKeyHome},
     NamedKey{"END", kKeyEnd},
     NamedKey{"DELETE", kKeyDelete},

@@ -60,6 +60,25 @@ std::vector<std::uint32_t> verticesInRect(const ScreenPoints& points,
   return ids;
 }
 
+std::vector<std::uint32_t> verticesNearSegment(const ScreenPoints& points,
+                                               std::span<const std::uint8_t> visible,
+                                               const glm::dvec2& a, const glm::dvec2& b,
+                                               double radius) {
+  const glm::dvec2 ab = b - a;
+  const double len2 = glm::dot(ab, ab);
+  const glm::dvec2 lo = glm::min(a, b) - radius, hi = glm::max(a, b) + radius;
+  std::vector<std::uint32_t> ids;
+  for (std::size_t v = 0; v < points.pixels.size(); ++v) {
+    if (!points.inFront[v] || (!visible.empty() && !visible[v])) continue;
+    const glm::dvec2 p(points.pixels[v]);
+    if (p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y) continue;
+    const double s = len2 > 0 ? glm::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+    const glm::dvec2 d = p - (a + s * ab);
+    if (glm::dot(d, d) <= radius * radius) ids.push_back(static_cast<std::uint32_t>(v));
+  }
+  return ids;
+}
+
 namespace {
 
 /// Nearest depth per pixel (row-major, 1 = background).

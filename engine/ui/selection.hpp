@@ -1,7 +1,7 @@
 #pragma once
 // Screen-space selection: vertices projected with the current camera, a CPU depth buffer for
-// visibility, point-in-polygon for the lasso, rectangles and nearest-vertex picking. Plain data
-// in, vertex ids or #V masks out; no window or GPU here.
+// visibility, point-in-polygon for the lasso, rectangles, brush strokes and nearest-vertex
+// picking. Plain data in, vertex ids or #V masks out; no window or GPU here.
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -36,6 +36,14 @@ std::vector<std::uint8_t> verticesInPolygon(const ScreenPoints& points,
 std::vector<std::uint32_t> verticesInRect(const ScreenPoints& points,
                                           std::span<const std::uint8_t> visible,
                                           const glm::dvec2& a, const glm::dvec2& b);
+
+/// Ids of the vertices with visible[v] set (all when `visible` is empty) whose projection lies
+/// within `radius` pixels of the segment from a to b: what a round brush of that radius covers
+/// when dragged from a to b (a == b: one dab). Borders included.
+std::vector<std::uint32_t> verticesNearSegment(const ScreenPoints& points,
+                                               std::span<const std::uint8_t> visible,
+                                               const glm::dvec2& a, const glm::dvec2& b,
+                                               double radius);
 
 /// #V mask of the vertices not hidden by a triangle, by a depth buffer of the camera's size
 /// rasterised on the CPU. A vertex counts as visible when its depth is not behind the farthest

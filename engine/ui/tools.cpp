@@ -1,7 +1,9 @@
 #include "engine/ui/tools.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -46,10 +48,24 @@ void ToolController::onKey(int key, int action, int mods) {
     default:
       break;
   }
+  if (action == kRelease) return;
+  switch (key) {  // held down, these repeat
+    case kKeyLeftBracket:
+      setBrushRadius(brushRadius_ / kBrushStep);
+      return;
+    case kKeyRightBracket:
+      setBrushRadius(brushRadius_ * kBrushStep);
+      return;
+    default:
+      break;
+  }
   if (action != kPress) return;
+  const bool idle = mode_ == ToolMode::Idle || mode_ == ToolMode::Brush;
   switch (key) {
     case kKeyR:
-      if (mode_ == ToolMode::MoveHandle || mode_ == ToolMode::HandleBox) return;
+      if (mode_ == ToolMode::MoveHandle || mode_ == ToolMode::HandleBox ||
+          mode_ == ToolMode::BrushStroke)
+        return;
       mode_ = ToolMode::Lasso;
       lasso_.clear();
       lassoMods_ = mods | (shiftHeld_ ? kModShift : 0) | (controlHeld_ ? kModControl : 0);
@@ -58,14 +74,27 @@ void ToolController::onKey(int key, int action, int mods) {
     case kKeySpace:
       if (mode_ == ToolMode::Lasso) closeLasso(mods);
       return;
-    case kKeyEscape:
-      if (mode_ == ToolMode::Lasso || mode_ == ToolMode::HandleBox) {
+    case kKeyB:
+      if (mode_ == ToolMode::Brush) {
         mode_ = ToolMode::Idle;
+      } else if (mode_ == ToolMode::Idle || mode_ == ToolMode::Lasso) {
+        mode_ = ToolMode::Brush;
         lasso_.clear();
       }
       return;
+    case kKeyEscape:
+      if (mode_ == ToolMode::Lasso || mode_ == ToolMode::HandleBox || mode_ == ToolMode::Brush) {
+        mode_ = ToolMode::Idle;
+        lasso_.clear();
+      } else if (mode_ == ToolMode::BrushStroke) {
+        // The stroke is dropped; the brush stays in hand.
+        host_.state() = before_;
+        host_.selectionChanged();
+        mode_ = ToolMode::Brush;
+      }
+      return;
     case kKeyN:
-      if (mode_ != ToolMode::Idle) return;
+      if (!idle) return;
       {
         const EditState before = host_.state();
         newHandleGroup(host_.state());
@@ -76,7 +105,7 @@ void ToolController::onKey(int key, int action, int mods) {
       if (!control(mods)) host_.homeView();
       return;
     case kKeyZ:
-      if (mode_ != ToolMode::Idle || !control(mods)) return;
+      if (!idle || !control(mods)) return;
       if (shift(mods))
         host_.redo();
       else
@@ -296,7 +325,9 @@ void ToolController::onMouseButton(int button, int action, int mods) {
   if (button != kMouseLeft) return;
   if (action == kPress) {
     press_ = cursor_;
-    if (mode_ == ToolMode::Lasso) {
+    if (mode_ == ToolMode::Brush) {
+      beginStroke(mods);
+    } else if (mode_ == ToolMode::Lasso) {
       lasso_.push_back(cursor_);
     } else if (mode_ == ToolMode::Idle && pickHeld_) {
       mode_ = ToolMode::HandleBox;
@@ -306,7 +337,14 @@ void ToolController::onMouseButton(int button, int action, int mods) {
     return;
   }
   if (action != kRelease) return;
-  if (mode_ == ToolMode::HandleBox) {
+  if (mode_ == ToolMode::BrushStroke) {
+    mode_ = ToolMode::Brush;
+    const char* name = stroke_.handle
+                           ? (stroke_.erase ? "brush: out of the handles" : "brush: handle")
+                       : stroke_.erase ? "brush: out of the region"
+                                       : "brush: region";
+    if (!(host_.state() == before_)) host_.commit(name, before_, poseBefore_);
+  } else if (mode_ == ToolMode::HandleBox) {
     finishHandleBox();
   } else if (mode_ == ToolMode::MoveHandle || mode_ == ToolMode::GizmoMove ||
              mode_ == ToolMode::GizmoTurn || mode_ == ToolMode::GizmoRing) {
@@ -326,6 +364,10 @@ void ToolController::onCursor(double x, double y) {
   if (cameraDrag_ == CameraDrag::Pan) pan(host_.camera(), delta);
   if (mode_ == ToolMode::GizmoMove || mode_ == ToolMode::GizmoTurn) dragGizmo();
   if (mode_ == ToolMode::GizmoRing) dragRing();
+  if (mode_ == ToolMode::BrushStroke) {
+    paint(strokeLast_, cursor_);
+    strokeLast_ = cursor_;
+  }
   if (mode_ == ToolMode::MoveHandle) {
     EditState& state = host_.state();
     if (moveGroup_ < 0 || moveGroup_ >= int(state.handles.size())) return;
@@ -351,6 +393,59 @@ std::optional<SurfaceHit> ToolController::surfaceAt(const glm::dvec2& pixel) con
   if (pixel.x < 0 || pixel.y < 0 || pixel.x > camera.width || pixel.y > camera.height)
     return std::nullopt;
   return castRay(camera.unproject(pixel), host_.pose(), host_.rest().triangles);
+}
+
+void ToolController::setBrushRadius(double pixels) {
+  brushRadius_ = std::clamp(pixels, kMinBrushRadius, kMaxBrushRadius);
+}
+
+ToolController::BrushAction ToolController::brushAction() const {
+  if (mode_ == ToolMode::BrushStroke) return stroke_;
+  return {pickHeld_, controlHeld_};
+}
+
+void ToolController::beginStroke(int mods) {
+  stroke_ = {pickHeld_, control(mods)};
+  before_ = host_.state();
+  poseBefore_ = host_.pose();
+  strokePoints_ = {};  // made by the first dab
+  strokeLast_ = cursor_;
+  mode_ = ToolMode::BrushStroke;
+  paint(cursor_, cursor_);
+}
+
+void ToolController::paint(const glm::dvec2& from, const glm::dvec2& to) {
+  const render::Camera& camera = host_.camera();
+  const render::Camera& seen = strokeCamera_;
+  if (strokePoints_.pixels.empty() || camera.eye != seen.eye || camera.target != seen.target ||
+      camera.up != seen.up || camera.fovY != seen.fovY || camera.width != seen.width ||
+      camera.height != seen.height) {
+    // Once per stroke (and per camera move during one): a depth raster of the whole mesh is
+    // too dear for every mouse event.
+    strokeCamera_ = camera;
+    strokePoints_ = projectVertices(camera, host_.pose());
+    strokeVisible_ = visibleVertices(camera, host_.rest().triangles, strokePoints_);
+  }
+  const std::vector<std::uint32_t> ids =
+      verticesNearSegment(strokePoints_, strokeVisible_, from, to, brushRadius_);
+  if (ids.empty()) return;
+  EditState& state = host_.state();
+  bool changed = false;
+  if (stroke_.handle) {
+    if (stroke_.erase)
+      removeFromHandles(state, ids, host_.rest().positions);
+    else
+      addToCurrentHandle(state, ids, host_.rest().positions);
+    changed = true;  // the release compares the whole state
+  } else if (!stroke_.erase) {
+    // The first stroke on a mesh without a region makes one: the rest becomes fixed.
+    if (state.region.size() != strokePoints_.pixels.size())
+      state.region.assign(strokePoints_.pixels.size(), 0);
+    for (auto v : ids) changed |= std::exchange(state.region[v], std::uint8_t(1)) != 1;
+  } else if (!state.region.empty()) {  // no region: nothing is fixed, nothing to take out
+    for (auto v : ids) changed |= std::exchange(state.region[v], std::uint8_t(0)) != 0;
+  }
+  if (changed) host_.selectionChanged();
 }
 
 void ToolController::update(double seconds) {
@@ -379,11 +474,17 @@ std::string ToolController::hint(const EditState& s) const {
     case ToolMode::GizmoTurn:
     case ToolMode::GizmoRing:
       return "Drag to turn the handle about the axis; release to finish.";
+    case ToolMode::Brush:
+      return "Left-drag paints the region (Ctrl: erases; hold C: paints the handle). "
+             "[ and ] size the brush; B or ESC puts it away.";
+    case ToolMode::BrushStroke:
+      return "Release to finish the stroke (one undo step); ESC drops it.";
     case ToolMode::Idle:
       break;
   }
   if (s.region.empty())
-    return "Press R and click around the part that may deform (the rest stays fixed).";
+    return "Press R and click around the part that may deform, or B and paint it (the rest "
+           "stays fixed).";
   if (s.handles.empty()) return "Hold C and click or drag over vertices to make a handle.";
   return "Left-drag an orange handle vertex, a gizmo arrow (moves) or a ring (turns) to deform; "
          "N starts another handle.";

@@ -3,6 +3,9 @@
 // script and a person's hands take the same path. The tools read the camera and the pose
 // through a host and write plain data: the region mask and handle groups of the EditState.
 //   R, clicks, ENTER/SPACE  polygon lasso (Shift adds to the region, Ctrl subtracts; ESC drops)
+//   B, left drag            brush: paint visible vertices into the region (Ctrl: out of it;
+//                           C held: into the current handle group, Ctrl+C: out of the handles);
+//                           [ and ] size it; B or ESC puts it away
 //   C + click / C + drag    add the vertex under the cursor / visible vertices in a rectangle
 //   N                       start a new handle group
 //   left drag on a handle   move its group in the view plane
@@ -35,6 +38,9 @@ class ToolHost {
   virtual EditState& state() = 0;
   /// state() changed during a gesture; the constraints follow, no undo entry yet.
   virtual void stateChanged() = 0;
+  /// state() changed during a brush stroke: what is drawn follows; the solver takes the stroke
+  /// when it is committed.
+  virtual void selectionChanged() {}
   /// A finished edit: state() holds the result; `before` and `poseBefore` what it replaced.
   virtual void commit(const std::string& name, const EditState& before,
                       const arap::Positions& poseBefore) = 0;
@@ -42,7 +48,18 @@ class ToolHost {
   virtual void redo() = 0;
 };
 
-enum class ToolMode { Idle, Lasso, HandleBox, MoveHandle, GizmoMove, GizmoTurn, GizmoRing };
+/// Brush: the brush is the left button's tool, between strokes; BrushStroke: painting.
+enum class ToolMode {
+  Idle,
+  Lasso,
+  HandleBox,
+  MoveHandle,
+  GizmoMove,
+  GizmoTurn,
+  GizmoRing,
+  Brush,
+  BrushStroke
+};
 
 /// The axes gizmo of the current handle group, in pixels: arrows along world x, y and z from
 /// the group's moved pivot, and a ring about each axis. Not shown for an empty group.
@@ -92,6 +109,20 @@ class ToolController {
   glm::dvec2 cursor() const { return cursor_; }
   glm::dvec2 pressPosition() const { return press_; }
   bool pickKeyHeld() const { return pickHeld_; }
+  bool brushOn() const { return mode_ == ToolMode::Brush || mode_ == ToolMode::BrushStroke; }
+  /// Brush radius in pixels, kept within [kMinBrushRadius, kMaxBrushRadius].
+  double brushRadius() const { return brushRadius_; }
+  void setBrushRadius(double pixels);
+  /// What the stroke in progress does, or one started now would: paint the handle (else the
+  /// region), erase (else add).
+  struct BrushAction {
+    bool handle = false;
+    bool erase = false;
+  };
+  BrushAction brushAction() const;
+  static constexpr double kMinBrushRadius = 2.0;
+  static constexpr double kMaxBrushRadius = 400.0;
+  static constexpr double kBrushStep = 1.25;  // [ divides the radius by this, ] multiplies
   /// One line telling the next step, for the tutorial panel.
   std::string hint(const EditState& state) const;
 
@@ -106,6 +137,8 @@ class ToolController {
   bool beginGizmo(int mods);
   void dragGizmo();
   void dragRing();
+  void beginStroke(int mods);
+  void paint(const glm::dvec2& from, const glm::dvec2& to);
   bool shift(int mods) const;
   bool control(int mods) const;
 
@@ -131,6 +164,13 @@ class ToolController {
   glm::dvec2 ringLast_{0.0};  // cursor at the last step of a ring drag
   double ringSign_ = 1;       // +1 when the ring's axis points away from the eye
   glm::dvec3 orbitPivot_{0.0};
+  double brushRadius_ = 20.0;
+  BrushAction stroke_;          // of the stroke in progress
+  glm::dvec2 strokeLast_{0.0};  // cursor at the last dab
+  // The pose's vertices as the stroke's camera sees them, made again if the camera moves.
+  render::Camera strokeCamera_;
+  ScreenPoints strokePoints_;
+  std::vector<std::uint8_t> strokeVisible_;
   EditState before_;
   arap::Positions poseBefore_;
 };

@@ -1,9 +1,12 @@
 // What the editor draws over the 3D view with Dear ImGui's background list (under the panels,
 // over the shaded mesh): the distortion colour map, handle vertices as points, the hovered
-// vertex, the lasso, the handle box and the gizmo with its rings.
+// vertex, the lasso, the handle box, the brush and the gizmo with its rings. And screenshots of
+// the view: one frame drawn without the panels and the cursor's marks.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
+#include <system_error>
 
 #include <imgui.h>
 
@@ -11,6 +14,8 @@
 #include "engine/ui/editor_app.hpp"
 
 namespace engine::ui {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -68,7 +73,20 @@ void EditorApp::drawOverlay() {
   ImDrawList* draw = ImGui::GetBackgroundDrawList();
   if (panels_.distortion) drawDistortion(draw);
   drawPoints(draw);
-  if (hover_) {
+  if (screenshotFrame()) {
+    // The picture is the view: the mesh, its colours and the handles' points.
+    auto path = nextScreenshotPath();
+    if (!path) {
+      screenshotAt_ = -1;
+      setStatus(path.error().message, true);
+      return;
+    }
+    screenshotFile_ = path.value();
+    screenshotPath_ = screenshotFile_.string();
+    return;
+  }
+  if (tools_.brushOn()) drawBrush(draw);
+  if (hover_ && !tools_.brushOn()) {
     const glm::dvec3 p = camera_.project(at(session_.pose(), hover_->vertex));
     draw->AddCircle(px(p), 7.0f, IM_COL32(255, 255, 255, 230), 16, 2.0f);
     draw->AddCircleFilled(px(p), 2.5f, IM_COL32(255, 255, 255, 230));
@@ -225,6 +243,78 @@ void EditorApp::drawGizmo(ImDrawList* draw) {
     }
     note(std::string("gizmo/ring/") + names[a], free);
   }
+}
+
+void EditorApp::drawBrush(ImDrawList* draw) {
+  const glm::dvec2 c = tools_.cursor();
+  // Over a panel a click is the panel's: no brush there.
+  if (tools_.mode() != ToolMode::BrushStroke && wantsMouse(c.x, c.y)) return;
+  const ToolController::BrushAction action = tools_.brushAction();
+  const ImU32 colour = action.erase    ? IM_COL32(240, 90, 80, 255)
+                       : action.handle ? IM_COL32(255, 170, 60, 255)
+                                       : IM_COL32(80, 230, 120, 255);
+  const ImVec2 centre{float(c.x), float(c.y)};
+  const float radius = float(tools_.brushRadius());
+  draw->AddCircle(centre, radius, IM_COL32(0, 0, 0, 140), 64, 3.5f);
+  draw->AddCircle(centre, radius, colour, 64, 1.5f);
+  draw->AddCircleFilled(centre, 1.5f, colour);
+}
+
+void EditorApp::requestScreenshot() {
+  if (screenshotAt_ < 0) screenshotAt_ = frame_ + 1;
+}
+
+bool EditorApp::screenshotFrame() {
+  if (screenshotAt_ == frame_ && !screenshotPath_.empty()) ++screenshotAt_;
+  return screenshotAt_ == frame_;
+}
+
+void EditorApp::reportScreenshot(const arap::Result<void>& written) {
+  if (screenshotAt_ != frame_ || screenshotPath_.empty()) {
+    // A replay's screenshot event: its errors go to stderr.
+    if (!written) std::fprintf(stderr, "%s\n", written.error().message.c_str());
+    return;
+  }
+  std::error_code ec;
+  if (written && !fs::exists(screenshotFile_, ec)) {
+    // The swapchain was made again and the frame dropped: the next one is taken.
+    ++screenshotAt_;
+    return;
+  }
+  screenshotAt_ = -1;
+  if (written)
+    setStatus("saved screenshot " + screenshotFile_.string());
+  else
+    setStatus("screenshot: " + written.error().message, true);
+}
+
+arap::Result<fs::path> EditorApp::nextScreenshotPath() const {
+  const fs::path scenario(panels_.scenarioPath);
+  const fs::path& mesh = session_.meshPath();
+  std::error_code ec;
+  fs::path folder, stem;
+  if (scenario.is_absolute()) {
+    folder = scenario.parent_path();
+    stem = scenario.stem();
+  } else if (mesh.is_absolute()) {
+    folder = mesh.parent_path();
+    stem = mesh.stem();
+  } else {
+    folder = fs::current_path(ec);
+    if (ec) return arap::makeError("screenshot: no working folder (" + ec.message() + ")");
+    stem = mesh.stem();  // "tube" for the built-in tube
+  }
+  if (stem.empty()) stem = "arap";
+  constexpr int kMaxShots = 9999;
+  for (int i = 1; i <= kMaxShots; ++i) {
+    char suffix[32];
+    std::snprintf(suffix, sizeof suffix, "_screenshot_%03d.png", i);
+    const fs::path candidate = folder / (stem.string() + suffix);
+    // A dangling link counts as taken: writing through it would create its target.
+    if (!fs::exists(fs::symlink_status(candidate, ec))) return candidate;
+  }
+  return arap::makeError("screenshot: " + folder.string() + " already holds " +
+                         std::to_string(kMaxShots) + " screenshots of " + stem.string());
 }
 
 }  // namespace engine::ui
