@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "arap/mesh_io.hpp"
 #include "commands.hpp"
 #include "engine/ui/editor.hpp"
 
@@ -17,6 +18,7 @@ struct EditArgs {
   std::string replay;
   std::string record;
   std::string profile;
+  std::string autosave;
   std::string window;
   std::string backend = "cpu";
   int iterations = 4;
@@ -43,6 +45,9 @@ int runEdit(const EditArgs& args) {
   options.replay = args.replay;
   options.record = args.record;
   options.profile = args.profile;
+  if (!args.autosave.empty() && arap::lowerExtension(args.autosave) != ".json")
+    return badInput("--autosave must name a .json file (the edit is autosaved as a scenario)");
+  options.autosave = args.autosave;
   options.iterationsPerFrame = args.iterations;
   if (!args.present.empty() && args.present != "fifo" && args.present != "mailbox")
     return badInput("--present must be fifo or mailbox");
@@ -71,6 +76,10 @@ void registerEdit(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--replay", args->replay, "play this event script, then exit");
   cmd->add_option("--record", args->record, "write this session's events as a script");
   cmd->add_option("--profile", args->profile, "write per-frame timings (JSON)");
+  cmd->add_option("--autosave", args->autosave,
+                  "autosave the edit to this scenario, and offer it at start when the last run "
+                  "using it did not exit cleanly (default: a file in the temporary folder; none "
+                  "in a replay)");
   cmd->add_option("--window", args->window, "window size WIDTHxHEIGHT (default 1280x800)");
   cmd->add_option("--backend", args->backend, "local step: cpu, gpu or auto");
   cmd->add_option("--iterations", args->iterations,

@@ -11,6 +11,7 @@ add_library(arap_ui_core STATIC
   edit_session.cpp
   edit_state.cpp
   profile.cpp
+  recovery.cpp
   script.cpp
   selection.cpp
   solver_driver.cpp

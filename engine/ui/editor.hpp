@@ -15,6 +15,10 @@ struct EditorOptions {
   std::filesystem::path replay;    // script to play, then exit
   std::filesystem::path record;    // where to write this session's events
   std::filesystem::path profile;   // per-frame timings (JSON)
+  /// Autosave to this file (a scenario), and offer it at start when a run that did not exit
+  /// cleanly left it. Empty: a file of this process in the temporary folder, and none in a
+  /// replay (whose runs then stay alike).
+  std::filesystem::path autosave;
   std::uint32_t width = 1280;
   std::uint32_t height = 800;
   bool windowGiven = false;     // --window overrides the script's size

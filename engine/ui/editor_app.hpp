@@ -22,6 +22,7 @@
 #include "engine/ui/imgui_input.hpp"
 #include "engine/ui/presenter.hpp"
 #include "engine/ui/profile.hpp"
+#include "engine/ui/recovery.hpp"
 #include "engine/ui/script.hpp"
 #include "engine/ui/tools.hpp"
 #include "engine/ui/widget_notes.hpp"
@@ -128,7 +129,6 @@ class EditorApp final : public ToolHost {
   void updateFlags();
   void poseChanged();
   void updateHover();
-  void autosave();
 
   // Panels and overlays (panels.cpp, viewport_overlay.cpp).
   void drawPanels();
@@ -207,10 +207,23 @@ class EditorApp final : public ToolHost {
   bool wasDragging_ = false;
   double dragStartEnergy_ = -1;  // energy when the current (or last) handle drag began
 
-  // Crash recovery: the editing state is written here every few seconds while it changes.
-  std::filesystem::path autosavePath_;
-  std::size_t autosavedAt_ = 0;  // undo position last autosaved
-  std::chrono::steady_clock::time_point lastAutosave_;
+  // Crash recovery (recovery.hpp, editor_files.cpp): the editing state is written to
+  // recovery_.path() every few seconds while it changes; at start, an autosave a run that
+  // ended unexpectedly left is offered in a modal (Restore / Discard).
+  std::optional<Recovery> recovery_;    // none in a replay that gives no --autosave
+  std::filesystem::path autosavePath_;  // as the Files panel shows it ("off" when there is none)
+  AutosaveContent autosaved_;           // what the autosave on disk holds (or the file opened)
+  std::chrono::steady_clock::time_point lastAutosave_;  // last look at whether to write
+  void startRecovery();
+  /// Writes the autosave when the edit differs from what it holds: every few seconds, or now
+  /// with `force`.
+  arap::Result<void> autosave(bool force = false);
+  void drawRecoveryDialog();
+  /// Opens the autosave's mesh when it is not the one open, then its edit as one undoable step.
+  arap::Result<void> restoreAutosave(const std::filesystem::path& path);
+  /// Replaces the mesh and edit with a document's (openFile, restoreAutosave).
+  arap::Result<void> openDocument(Document doc, const std::string& name);
+  std::string recoveryError_;  // why the last Restore failed (shown in the modal)
   std::chrono::steady_clock::time_point lastFrameStart_ = std::chrono::steady_clock::now();
   bool quitDialog_ = false;  // the window asked to close with unsaved changes
   bool quitConfirmed_ = false;

@@ -17,17 +17,27 @@ arap::Result<void> EditorApp::openFile(const fs::path& path) {
   auto doc = readDocument(path, {});
   if (!doc) return doc.error();
   const bool scenario = doc->constraints.has_value();
+  if (auto r = openDocument(std::move(doc.value()), fs::absolute(path).string()); !r) return r;
+  if (scenario) {
+    // Ctrl+S saves back where it came from unless the user picks another name.
+    std::snprintf(panels_.scenarioPath, sizeof panels_.scenarioPath, "%s",
+                  fs::absolute(path).string().c_str());
+  }
+  return {};
+}
+
+arap::Result<void> EditorApp::openDocument(Document doc, const std::string& name) {
   // The old mesh's GPU objects go once no frame uses them.
   detachStep();
   session_.close();
-  renderMesh_ = std::make_unique<render::RenderMesh>(presenter_->renderer(), doc->mesh);
-  auto opened = session_.open(std::move(doc.value()), panels_.backend == 1 ? "gpu" : "cpu");
+  renderMesh_ = std::make_unique<render::RenderMesh>(presenter_->renderer(), doc.mesh);
+  auto opened = session_.open(std::move(doc), panels_.backend == 1 ? "gpu" : "cpu");
   attachStep();
   panels_.backend = gpuStep_ ? 1 : 0;
   panels_.energy = int(session_.model().energyType);
   panels_.weights = int(session_.model().weightType);
   if (script_) session_.solver().poll(true);
-  autosavedAt_ = 0;
+  autosaved_ = autosaveContent(session_);  // the file holds it
   homeView();
   poseChanged();
   lastStep_ = {};
@@ -36,13 +46,7 @@ arap::Result<void> EditorApp::openFile(const fs::path& path) {
   hover_.reset();
   dragStartEnergy_ = -1;
   profile_.mesh = session_.meshPath().string();
-  if (scenario) {
-    // Ctrl+S saves back where it came from unless the user picks another name.
-    std::snprintf(panels_.scenarioPath, sizeof panels_.scenarioPath, "%s",
-                  fs::absolute(path).string().c_str());
-  }
-  setStatus("opened " + fs::absolute(path).string() +
-            (opened ? std::string() : " (" + opened.error().message + ")"));
+  setStatus("opened " + name + (opened ? std::string() : " (" + opened.error().message + ")"));
   return {};
 }
 
@@ -67,6 +71,71 @@ void EditorApp::saveCurrent() {
   const fs::path path = fs::absolute(panels_.scenarioPath);
   auto r = session_.saveScenario(path);
   setStatus(r ? "saved " + path.string() : r.error().message, !r);
+}
+
+// --- Recovery ------------------------------------------------------------------------------
+
+arap::Result<void> EditorApp::restoreAutosave(const fs::path& path) {
+  auto doc = loadAutosave(path);
+  if (!doc) return doc.error();
+  const arap::Constraints constraints = *doc->constraints;
+  const arap::ArapModel& model = session_.model();
+  const bool sameMesh = doc->mesh.positions.rows() == model.rest.positions.rows() &&
+                        doc->mesh.triangles.rows() == model.rest.triangles.rows() &&
+                        doc->mesh.positions == model.rest.positions &&
+                        doc->mesh.triangles == model.rest.triangles;
+  if (!sameMesh || doc->energy != model.energyType || doc->weights != model.weightType ||
+      doc->srAlpha != session_.srAlpha()) {
+    // The autosave's mesh and settings, bare; its edit follows as the step undo takes back.
+    doc->constraints.reset();
+    const std::string name = doc->meshPath.string();
+    if (auto r = openDocument(std::move(doc.value()), name); !r) return r;
+  }
+  const EditState before = session_.state();
+  const arap::Positions poseBefore = session_.pose();
+  session_.state() = fromConstraints(constraints, session_.model().rest.vertexCount());
+  commit("restore autosave", before, poseBefore);
+  poseDirty_ = true;
+  return {};
+}
+
+void EditorApp::drawRecoveryDialog() {
+  const LeftAutosave left = *recovery_->offer();
+  constexpr const char* kTitle = "Restore the last edit?";
+  ImGui::OpenPopup(kTitle);
+  if (!ImGui::BeginPopupModal(kTitle, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::TextUnformatted("The last session ended unexpectedly. Restore its edit?");
+  ImGui::TextDisabled("%s", left.describe().c_str());
+  if (!recoveryError_.empty()) {
+    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30.0f);
+    ImGui::TextColored({1.0f, 0.45f, 0.4f, 1.0f}, "%s", recoveryError_.c_str());
+    ImGui::PopTextWrapPos();
+  }
+  if (ImGui::Button("Restore")) {
+    if (auto r = restoreAutosave(left.path); !r) {
+      // Kept, and the dialog stays open: the user can still discard it.
+      recoveryError_ = r.error().message;
+      setStatus(recoveryError_, true);
+    } else {
+      recoveryError_.clear();
+      ImGui::CloseCurrentPopup();
+      auto saved = recovery_->restored([this](const fs::path&) { return autosave(true); });
+      if (saved)
+        setStatus("restored the edit of " + left.describe() + " (Ctrl+Z takes it back)");
+      else
+        setStatus("restored the edit; " + saved.error().message, true);
+    }
+  }
+  widgets_.note("Restore");
+  ImGui::SameLine();
+  if (ImGui::Button("Discard")) {
+    recoveryError_.clear();
+    ImGui::CloseCurrentPopup();
+    auto r = recovery_->discard();
+    setStatus(r ? "discarded the autosave of " + left.describe() : r.error().message, !r);
+  }
+  widgets_.note("Discard");
+  ImGui::EndPopup();
 }
 
 void EditorApp::setStatus(std::string text, bool error) {

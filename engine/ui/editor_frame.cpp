@@ -28,8 +28,12 @@ double msSince(Clock::time_point start) {
 
 arap::Result<void> EditorApp::run() {
   auto last = Clock::now();
-  autosavePath_ = std::filesystem::temp_directory_path() / "arap-edit-autosave.json";
-  lastAutosave_ = Clock::now();
+  startRecovery();
+  // A replay knows how many frames it runs: its profile does not reallocate on the way (up to
+  // a bound, whatever frame numbers a script holds).
+  if (script_ && !script_->events.empty())
+    profile_.frames.reserve(
+        std::min<std::size_t>(std::size_t(script_->events.back().frame) + 1, std::size_t{100000}));
   while (!quit_) {
     if (glfwWindowShouldClose(window_.get())) {
       if (script_ || quitConfirmed_ || !session_.undoStack().dirty()) break;
@@ -44,6 +48,8 @@ arap::Result<void> EditorApp::run() {
     if (script_ && nextEvent_ >= script_->events.size()) quit_ = true;
   }
   presenter_->context().device().waitIdle();
+  // A clean exit: nothing left to recover.
+  if (recovery_) recovery_->finish();
   if (!options_.record.empty()) {
     InputEvent end;
     end.type = EventType::Quit;
@@ -208,6 +214,7 @@ bool EditorApp::frame() {
   drawStatusLine();
   if (panels_.help) drawHelp();
   drawBrowser();
+  if (recovery_ && recovery_->offer()) drawRecoveryDialog();
   if (quitDialog_) drawQuitDialog();
   drawOverlay();
   ImGui::Render();
@@ -231,7 +238,8 @@ bool EditorApp::frame() {
     profile_.width = camera_.width;
     profile_.height = camera_.height;
   }
-  if (!script_) autosave();
+  if (auto w = autosave(); !w) std::fprintf(stderr, "autosave: %s\n", w.error().message.c_str());
+  sample.rssMiB = double(residentBytes()) / double(1 << 20);
   profile_.frames.push_back(sample);
   if (!frameHistory_.empty() || profile_.frames.size() > 1) {
     frameHistory_.push_back(float(
@@ -242,14 +250,30 @@ bool EditorApp::frame() {
   return true;
 }
 
-void EditorApp::autosave() {
-  if (session_.undoStack().position() == autosavedAt_ ||
-      Clock::now() - lastAutosave_ < std::chrono::seconds(5))
-    return;
-  if (auto w = session_.saveScenario(autosavePath_, false); !w)
-    std::fprintf(stderr, "autosave: %s\n", w.error().message.c_str());
-  autosavedAt_ = session_.undoStack().position();
+void EditorApp::startRecovery() {
   lastAutosave_ = Clock::now();
+  autosaved_ = autosaveContent(session_);
+  // A replay autosaves, and is offered what a crash left, only when it names the file: its
+  // runs stay alike and never see a person's autosaves.
+  if (script_ && options_.autosave.empty()) {
+    autosavePath_ = "off (a replay autosaves only with --autosave)";
+    return;
+  }
+  recovery_ = Recovery::start(options_.autosave);
+  autosavePath_ = recovery_->path().empty() ? std::filesystem::path("off") : recovery_->path();
+  if (!recovery_->problem().empty()) setStatus(recovery_->problem(), true);
+}
+
+arap::Result<void> EditorApp::autosave(bool force) {
+  if (!recovery_ || !recovery_->canWrite()) return {};
+  const auto now = Clock::now();
+  if (!force && now - lastAutosave_ < std::chrono::seconds(5)) return {};
+  lastAutosave_ = now;
+  AutosaveContent content = autosaveContent(session_);
+  if (content == autosaved_) return {};
+  if (auto w = session_.saveScenario(recovery_->path(), false); !w) return w;
+  autosaved_ = std::move(content);
+  return {};
 }
 
 }  // namespace engine::ui

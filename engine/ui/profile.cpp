@@ -2,13 +2,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "arap/mesh_io.hpp"
 
 namespace engine::ui {
+
+std::size_t residentBytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  unsigned long long size = 0, resident = 0;
+  const int read = std::fscanf(f, "%llu %llu", &size, &resident);
+  std::fclose(f);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  return read == 2 && page > 0 ? std::size_t(resident) * std::size_t(page) : 0;
+}
 
 Distribution distributionOf(std::vector<double> values) {
   Distribution d;
@@ -62,6 +75,12 @@ std::string Profile::toJson() const {
         {"blur", engine::ui::toJson(over(steady, [](const auto& f) { return f.blurMs; }))},
         {"composite",
          engine::ui::toJson(over(steady, [](const auto& f) { return f.compositeMs; }))}}}};
+  if (!frames.empty()) {
+    double peak = 0;
+    for (const auto& f : frames) peak = std::max(peak, f.rssMiB);
+    summary["rss_mib"] = {
+        {"first", frames.front().rssMiB}, {"last", frames.back().rssMiB}, {"max", peak}};
+  }
   json list = json::array();
   for (const auto& f : frames)
     list.push_back({{"frame", f.frame},
@@ -71,6 +90,7 @@ std::string Profile::toJson() const {
                     {"upload_ms", f.uploadMs},
                     {"iterations", f.iterations},
                     {"energy", f.energy},
+                    {"rss_mib", f.rssMiB},
                     {"gpu_ms",
                      {{"normals", f.normalsMs},
                       {"scene", f.sceneMs},

@@ -1,5 +1,6 @@
 #pragma once
 // Per-frame timings of the editor (`--profile OUT.json`) and their distribution.
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -18,7 +19,11 @@ struct FrameSample {
   double energy = 0;
   // GPU passes (timestamps) of this frame's render.
   double normalsMs = 0, sceneMs = 0, ssaoMs = 0, blurMs = 0, compositeMs = 0;
+  double rssMiB = 0;  // the process's resident memory at the end of the frame; 0: unknown
 };
+
+/// The process's resident set size in bytes (/proc/self/statm); 0 where it cannot be read.
+std::size_t residentBytes();
 
 struct Distribution {
   double median = 0, p90 = 0, p99 = 0, max = 0, mean = 0;
@@ -35,7 +40,8 @@ struct Profile {
   int iterationsPerFrame = 0;
   std::vector<FrameSample> frames;
 
-  /// JSON: the settings, a summary (wall and phase distributions, fps) and every frame.
+  /// JSON: the settings, a summary (wall and phase distributions, fps, resident memory at the
+  /// first and last frame and its peak) and every frame.
   std::string toJson() const;
   arap::Result<void> write(const std::filesystem::path& path) const;
 };
