@@ -105,6 +105,52 @@ TEST(EditRecovery, RestoreBringsBackTheEditAsAnUndoableStep) {
   EXPECT_FALSE(fs::exists(dir / "crash.json.lock"));
 }
 
+TEST(EditRecovery, RestoreOpensTheAutosavesMeshWhenAnotherIsOpen) {
+  test::TempDir dir;
+  const arap::Scenario left = leaveCrashedAutosave(dir / "crash.json");
+  ASSERT_TRUE(arap::writeMesh(dir / "small.obj", arap::makeTube(8, 6)));
+  ScriptBuilder s;
+  s.frame = 3;
+  s.clickWidget("Restore");
+  s.file("save_scenario", dir / "restored.json");
+  ++s.frame;
+  s.key("Z", "press", {"control"});
+  s.key("Z", "release", {"control"});
+  ++s.frame;
+  s.file("save_scenario", dir / "undone.json");
+  s.file("save_mesh", dir / "undone.obj");
+  ++s.frame;
+  s.quit();
+  test::writeText(dir / "script.json", s.json(kWidth, kHeight));
+
+  // Built by appending: GCC 12 warns (-Wrestrict, falsely) on "'" + std::string&&.
+  std::string args = autosaveArgs(dir);
+  args += " '";
+  args += (dir / "small.obj").string();
+  args += "'";
+  auto r = runEditor(args);
+  if (r.err == "no xvfb-run") GTEST_SKIP() << "no DISPLAY and no xvfb-run";
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto restored = arap::loadScenario(dir / "restored.json");
+  ASSERT_TRUE(restored) << restored.error().message;
+  ASSERT_EQ(restored->constraints.handles.size(), 1u);
+  EXPECT_EQ(restored->constraints.handles[0].vertices, left.constraints.handles[0].vertices);
+  // The tube again, saved beside the new scenario: nothing points at the removed autosave.
+  EXPECT_EQ(restored->mesh, "restored_mesh.obj");
+  auto mesh = arap::readMesh(dir / "restored_mesh.obj");
+  ASSERT_TRUE(mesh) << mesh.error().message;
+  EXPECT_EQ(mesh->positions, arap::makeTube().positions);
+  // Undo takes the edit back and leaves the autosave's mesh open.
+  auto undone = arap::loadScenario(dir / "undone.json");
+  ASSERT_TRUE(undone) << undone.error().message;
+  EXPECT_TRUE(undone->constraints.handles.empty());
+  auto undoneMesh = arap::readMesh(dir / "undone.obj");
+  ASSERT_TRUE(undoneMesh);
+  EXPECT_EQ(undoneMesh->positions.rows(), arap::makeTube().positions.rows());
+  EXPECT_FALSE(fs::exists(dir / "crash.json"));
+  EXPECT_FALSE(fs::exists(dir / "crash_mesh.obj"));
+}
+
 TEST(EditRecovery, DiscardRemovesTheAutosaveOnlyOnceChosen) {
   test::TempDir dir;
   leaveCrashedAutosave(dir / "crash.json");
