@@ -118,9 +118,15 @@ TEST(EditMemory, LongReplayKeepsResidentMemoryFlat) {
   s.quit();
   test::writeText(dir / "script.json", s.json(w, h));
 
-  auto r = test::runEditor("'" + (dir / "tube.obj").string() + "' --replay '" +
-                           (dir / "script.json").string() + "' --profile '" +
-                           (dir / "profile.json").string() + "'");
+  // Built with += (GCC 12 gives a false -Wrestrict for "literal" + std::string&&).
+  std::string args = "'";
+  args += (dir / "tube.obj").string();
+  args += "' --replay '";
+  args += (dir / "script.json").string();
+  args += "' --profile '";
+  args += (dir / "profile.json").string();
+  args += "'";
+  auto r = test::runEditor(args);
   if (r.err == "no xvfb-run") GTEST_SKIP() << "no DISPLAY and no xvfb-run";
   ASSERT_EQ(r.status, 0) << r.err;
 
