@@ -1,7 +1,11 @@
 #include "arap/session.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <exception>
+#include <functional>
+#include <optional>
+#include <stdexcept>
 #include <utility>
 
 #include "arap/trace.hpp"
@@ -18,12 +22,74 @@ struct Session::Pending {
   bool any() const { return constraints || pose || resetPose || options; }
 };
 
+// The local step the deformer sees: the caller's until a fit throws, then the fallback's, which
+// does the failed fit again so that the iteration in progress completes as if nothing happened.
+class Session::Takeover final : public LocalStep {
+ public:
+  Takeover(const ArapModel& model, LocalStep& primary) : model_(model), current_(&primary) {}
+
+  /// Sets the factory for the next failure (the worker's current options).
+  void setFactory(std::function<std::unique_ptr<LocalStep>(const ArapModel&)> factory) {
+    factory_ = std::move(factory);
+  }
+  std::string name() const override { return current_->name(); }
+  double precision() const override { return current_->precision(); }
+  void fit(const Positions& current, const FitRequest& out) override {
+    try {
+      current_->fit(current, out);
+      return;
+    } catch (const std::exception& e) {
+      if (replacement_ || !factory_) throw;
+      replace(e.what());
+    }
+    current_->fit(current, out);
+  }
+  /// Why the fallback took over; empty while it has not.
+  const std::string& message() const { return message_; }
+  /// True once after a takeover: the deformer is to be made again.
+  bool takeSwitched() { return std::exchange(switched_, false); }
+  bool switched() const { return switched_; }
+
+ private:
+  void replace(const std::string& what) {
+    // "gpu (device)" → "GPU local step failed (...)".
+    std::string kind = current_->name().substr(0, current_->name().find(' '));
+    for (char& c : kind) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    std::unique_ptr<LocalStep> next;
+    try {
+      next = factory_(model_);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(kind + " local step failed (" + what +
+                               "), and so did making the fallback (" + e.what() + ")");
+    }
+    if (!next)
+      throw std::runtime_error(kind + " local step failed (" + what +
+                               "), and there is no fallback");
+    const bool cpu = next->name().rfind("cpu", 0) == 0;
+    message_ = kind + " local step failed (" + what + "); continuing on " +
+               (cpu ? std::string("the CPU") : next->name());
+    replacement_ = std::move(next);
+    current_ = replacement_.get();
+    switched_ = true;
+  }
+
+  const ArapModel& model_;
+  std::function<std::unique_ptr<LocalStep>(const ArapModel&)> factory_;
+  std::unique_ptr<LocalStep> replacement_;  // null until the takeover
+  LocalStep* current_;
+  std::string message_;
+  bool switched_ = false;
+};
+
 Session::Session(const ArapModel& model, LocalStep& local, SessionOptions options)
     : model_(model),
-      deformer_(model, local, options.deformer),
+      local_(std::make_unique<Takeover>(model, local)),
+      deformer_(std::make_unique<Deformer>(model, *local_, options.deformer)),
       pending_(std::make_unique<Pending>()) {
+  local_->setFactory(options.fallbackLocalStep);
   snapshot_.positions = std::make_shared<const Positions>(model.rest.positions);
   snapshot_.idle = true;
+  snapshot_.localStep = local.name();
   pending_->options = options;
   worker_ = std::thread([this] { run(); });
 }
@@ -108,11 +174,18 @@ void Session::run() {
   std::vector<std::shared_ptr<Positions>> pool;
 
   auto publish = [&](const IterationStats* stats, bool idle, bool factoring) {
+    // Outside the lock: it may fit (and so fail over) when not cached.
+    std::optional<double> energy;
+    if (stats)
+      energy = stats->energy;
+    else if (deformer_->system() && !factoring && error.empty())
+      energy = deformer_->energy();
+    if (local_->switched()) idle = false;  // the worker goes on with the fallback's deformer
     std::shared_ptr<Positions> buffer;
     for (auto& b : pool)
       if (b.use_count() == 1) buffer = b;
     if (!buffer) buffer = pool.emplace_back(std::make_shared<Positions>());
-    *buffer = deformer_.positions();
+    *buffer = deformer_->positions();
     std::lock_guard lock(mutex_);
     snapshot_.positions = buffer;
     ++snapshot_.version;
@@ -120,25 +193,40 @@ void Session::run() {
     snapshot_.iterations = iterations;
     if (stats) {
       snapshot_.last = *stats;
-      snapshot_.energy = stats->energy;
       history_.push_back(*stats);
-    } else if (deformer_.system() && !factoring) {
-      snapshot_.energy = deformer_.energy();
     }
-    snapshot_.converged = deformer_.converged();
+    if (energy) snapshot_.energy = *energy;
+    snapshot_.converged = deformer_->converged() && !local_->switched();
     snapshot_.idle = idle;
     snapshot_.factoring = factoring;
-    snapshot_.system = deformer_.system();
+    snapshot_.system = deformer_->system();
     snapshot_.error = error;
+    snapshot_.fallback = local_->message();
+    snapshot_.localStep = local_->name();
     published_.notify_all();
+  };
+
+  // After a takeover: a deformer on the fallback, for its precision (the stopping rule's
+  // round-off), from the same pose, system, constraints and targets. Only the acceleration's
+  // history and the stopping rule's start over, as after any change.
+  auto adoptFallback = [&] {
+    if (!local_->takeSwitched()) return;
+    auto next = std::make_unique<Deformer>(model_, *local_, options.deformer);
+    if (deformer_->system())
+      next->setSystem(deformer_->system(), deformer_->constraints());
+    else
+      next->setTargets(deformer_->constraints());
+    next->setPositions(deformer_->positions());
+    deformer_ = std::move(next);
   };
 
   for (;;) {
     Pending change;
     {
       std::unique_lock lock(mutex_);
-      const bool busy = deformer_.system() && error.empty() && !deformer_.converged() &&
-                        (options.maxIterations <= 0 || iterations < options.maxIterations);
+      const bool busy = local_->switched() ||
+                        (deformer_->system() && error.empty() && !deformer_->converged() &&
+                         (options.maxIterations <= 0 || iterations < options.maxIterations));
       wake_.wait(lock, [&] { return stop_ || pending_->any() || busy; });
       if (stop_) return;
       change = std::move(*pending_);
@@ -146,10 +234,12 @@ void Session::run() {
       taken = changes_;
     }
     try {
+      adoptFallback();
       bool changed = false;
       if (change.options) {
         options = *change.options;
-        deformer_.setOptions(options.deformer);
+        deformer_->setOptions(options.deformer);
+        local_->setFactory(options.fallbackLocalStep);
         changed = true;
       }
       if (change.constraints) {
@@ -160,7 +250,7 @@ void Session::run() {
         } else {
           auto mask = wanted.constrainedMask(n);
           std::shared_ptr<const System> system = std::move(change.system);
-          if (!system && (mask != installedMask || !deformer_.system())) {
+          if (!system && (mask != installedMask || !deformer_->system())) {
             publish(nullptr, false, true);
             if (!ordering_) ordering_ = computeOrdering(model_);  // once per mesh
             auto built = System::build(model_, mask, options.solver, ordering_);
@@ -184,33 +274,34 @@ void Session::run() {
             }
           }
           if (system) {
-            deformer_.setSystem(std::move(system), wanted);
+            deformer_->setSystem(std::move(system), wanted);
             installedMask = std::move(mask);
             error.clear();
           } else if (error.empty() || mask == installedMask) {
-            deformer_.setTargets(wanted);
+            deformer_->setTargets(wanted);
             error.clear();
           }
         }
       }
-      if (change.resetPose) deformer_.resetPose();
-      if (change.pose) deformer_.setPositions(*change.pose);
+      if (change.resetPose) deformer_->resetPose();
+      if (change.pose) deformer_->setPositions(*change.pose);
       if (change.resetPose || change.pose) changed = true;
       if (changed) {
         iterations = 0;
         std::lock_guard lock(mutex_);
         history_.clear();
       }
-      const bool canIterate = deformer_.system() && error.empty() && !deformer_.converged() &&
+      const bool canIterate = deformer_->system() && error.empty() && !deformer_->converged() &&
                               (options.maxIterations <= 0 || iterations < options.maxIterations);
       if (canIterate) {
-        const IterationStats stats = deformer_.iterate();
+        const IterationStats stats = deformer_->iterate();
         ++iterations;
+        adoptFallback();
         if (!std::isfinite(stats.residual) || !std::isfinite(stats.energy))
           error =
               "the solve did not stay finite (targets or coordinates too large for double "
               "precision?)";
-        const bool done = !error.empty() || deformer_.converged() ||
+        const bool done = !error.empty() || deformer_->converged() ||
                           (options.maxIterations > 0 && iterations >= options.maxIterations);
         publish(&stats, done, false);
       } else {

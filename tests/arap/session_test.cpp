@@ -2,7 +2,11 @@
 // while it factors or iterates, stops when converged and resumes on a change.
 #include "arap/session.hpp"
 
+#include <atomic>
 #include <chrono>
+#include <limits>
+#include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -22,10 +26,11 @@ struct Fixture {
   std::unique_ptr<arap::LocalStep> sessionStep = arap::makeCpuLocalStep(model);
   std::unique_ptr<arap::LocalStep> syncStep = arap::makeCpuLocalStep(model);
 
-  arap::Positions synchronous(const arap::Constraints& c, int iterations = 100000) {
+  arap::Positions synchronous(const arap::Constraints& c, int iterations = 100000,
+                              std::optional<double> tolerance = std::nullopt) {
     arap::Deformer d(model, *syncStep);
     EXPECT_TRUE(d.setConstraints(c).ok());
-    d.run(iterations);
+    d.run(iterations, tolerance);
     EXPECT_TRUE(d.converged());
     return d.positions();
   }
@@ -33,6 +38,40 @@ struct Fixture {
 
 double rmsOverDiagonal(const arap::Positions& a, const arap::Positions& b) {
   return std::sqrt((a - b).rowwise().squaredNorm().mean()) / arap::boundingBoxDiagonal(b);
+}
+
+// The CPU step for its first `failAfter` fits, then a throw on every fit, as a GPU step whose
+// device was lost; named and as precise as a GPU step, so that the fallback has to change both.
+class LostDeviceStep final : public arap::LocalStep {
+ public:
+  LostDeviceStep(const arap::ArapModel& model, int failAfter)
+      : inner_(arap::makeCpuLocalStep(model)), failAfter_(failAfter) {}
+  std::string name() const override { return "gpu (test device)"; }
+  double precision() const override { return std::numeric_limits<float>::epsilon(); }
+  void fit(const arap::Positions& current, const arap::FitRequest& out) override {
+    if (++fits > failAfter_) {
+      ++failures;
+      throw std::runtime_error("device lost");
+    }
+    inner_->fit(current, out);
+  }
+  std::atomic<int> fits = 0, failures = 0;
+
+ private:
+  std::unique_ptr<arap::LocalStep> inner_;
+  int failAfter_;
+};
+
+constexpr const char* kFallbackMessage =
+    "GPU local step failed (device lost); continuing on the CPU";
+
+// Tighter than the default and far under the float round-off the failed step came with, so
+// that a session still stopping by that round-off would fail the comparisons below.
+constexpr double kTightTolerance = 1e-10;
+arap::SessionOptions tight() {
+  arap::SessionOptions options;
+  options.deformer.tolerance = kTightTolerance;
+  return options;
 }
 
 TEST(Session, EqualsASynchronousRun) {
@@ -146,6 +185,97 @@ TEST(Session, LatestNeverWaitsForTheWorker) {
     EXPECT_EQ(s.positions->rows(), f.model.rest.positions.rows());
   }
   session.wait();
+}
+
+TEST(Session, AFailingLocalStepIsReplacedByTheCpuOneOnce) {
+  Fixture f;
+  LostDeviceStep lost(f.model, 5);
+  arap::Session session(f.model, lost, tight());
+  EXPECT_TRUE(session.latest().fallback.empty());
+  EXPECT_EQ(session.latest().localStep, "gpu (test device)");
+  session.setConstraints(f.bend.constraints);
+  const auto done = session.wait();
+  ASSERT_TRUE(done.error.empty()) << done.error;
+  EXPECT_EQ(done.fallback, kFallbackMessage);
+  EXPECT_EQ(done.localStep, "cpu");
+  EXPECT_TRUE(done.converged);
+  EXPECT_GT(done.iterations, 3);  // the iterations before the failure count
+  // The failed step is never asked again, and the CPU's stopping rule (not the float one the
+  // session started with) decides convergence: the result is the CPU run's.
+  EXPECT_EQ(lost.failures, 1);
+  EXPECT_EQ(lost.fits, 6);
+  // Both runs stop within the tolerance of the solution (an estimate), so within a few of each
+  // other.
+  const double tolerance = 10 * kTightTolerance;
+  EXPECT_LT(
+      rmsOverDiagonal(*done.positions, f.synchronous(f.bend.constraints, 100000, kTightTolerance)),
+      tolerance);
+
+  // Later edits run on the CPU step; the message stays the one it was.
+  auto moved = f.bend.constraints;
+  moved.handles[0].transform.degrees = 70;
+  session.setConstraints(moved);
+  const auto second = session.wait();
+  EXPECT_TRUE(second.converged);
+  EXPECT_EQ(second.fallback, kFallbackMessage);
+  EXPECT_EQ(lost.failures, 1);
+  EXPECT_EQ(session.builds(), 1);
+  EXPECT_LT(rmsOverDiagonal(*second.positions, f.synchronous(moved, 100000, kTightTolerance)),
+            tolerance);
+}
+
+TEST(Session, AFailureAfterAnEditKeepsThePoseAndTheTargets) {
+  Fixture f;
+  // Converged on the first constraints with the failing step still working...
+  LostDeviceStep lost(f.model, 1000000);
+  arap::Session session(f.model, lost, tight());
+  session.setConstraints(f.bend.constraints);
+  const auto first = session.wait();
+  ASSERT_TRUE(first.converged);
+  ASSERT_TRUE(first.fallback.empty());
+  // ...then an undo to a pose and new targets, the device lost two fits into them.
+  lost.fits = 1000000 - 2;
+  auto moved = f.bend.constraints;
+  moved.handles[0].transform.translate *= 0.5;
+  arap::Positions pose = f.model.rest.positions;
+  session.setConstraints(moved);
+  session.setPose(pose);
+  const auto done = session.wait();
+  ASSERT_TRUE(done.error.empty()) << done.error;
+  EXPECT_EQ(done.fallback, kFallbackMessage);
+  EXPECT_EQ(lost.failures, 1);
+  EXPECT_TRUE(done.converged);
+  for (const auto& h : moved.handles)
+    for (auto v : h.vertices)
+      EXPECT_EQ(done.positions->row(v).transpose(),
+                h.transform.apply(f.model.rest.positions.row(v).transpose()));
+  EXPECT_LT(rmsOverDiagonal(*done.positions, f.synchronous(moved, 100000, kTightTolerance)),
+            10 * kTightTolerance);
+}
+
+TEST(Session, WithoutAFallbackAFailingStepStopsWithAnError) {
+  Fixture f;
+  LostDeviceStep lost(f.model, 3);
+  arap::SessionOptions options;
+  options.fallbackLocalStep = nullptr;
+  arap::Session session(f.model, lost, options);
+  session.setConstraints(f.bend.constraints);
+  auto s = session.wait();
+  EXPECT_NE(s.error.find("device lost"), std::string::npos) << s.error;
+  EXPECT_TRUE(s.fallback.empty());
+  EXPECT_TRUE(s.idle);
+  EXPECT_EQ(lost.failures, 1);
+
+  // A fallback that fails too: the error names both failures, and nothing crashes.
+  options.fallbackLocalStep = [](const arap::ArapModel& model) {
+    return std::make_unique<LostDeviceStep>(model, 0);
+  };
+  session.setOptions(options);
+  session.setConstraints(f.bend.constraints);
+  s = session.wait();
+  EXPECT_NE(s.error.find("device lost"), std::string::npos) << s.error;
+  EXPECT_EQ(s.fallback, "GPU local step failed (device lost); continuing on gpu (test device)");
+  EXPECT_FALSE(s.converged);
 }
 
 }  // namespace

@@ -10,9 +10,15 @@
 // convergence.hpp says converged (or an iteration limit is reached), then sleeps until the next
 // change. After every iteration it publishes a snapshot (positions, energy, counts) that
 // latest() returns without waiting for the worker.
+//
+// A local step that throws (a GPU device lost mid-run) is replaced once by the one
+// SessionOptions::fallbackLocalStep makes (the CPU step by default): the fit that failed is
+// done again by the replacement, so the pose, constraints and targets stay as they were, and
+// the solve goes on from there. SessionSnapshot::fallback says so from then on.
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -29,6 +35,9 @@ struct SessionOptions {
   SolverKind solver = SolverKind::Auto;
   /// Iterations after each change before the worker stops even if not converged; 0: no limit.
   int maxIterations = 0;
+  /// Makes the local step that takes over when the session's own throws from fit() (once per
+  /// session). Empty: a throwing local step stops the solve with an error instead.
+  std::function<std::unique_ptr<LocalStep>(const ArapModel&)> fallbackLocalStep = makeCpuLocalStep;
 };
 
 /// What the worker last published. Cheap to copy: the pose is shared, never modified.
@@ -44,11 +53,16 @@ struct SessionSnapshot {
   bool factoring = false;    // a system for new constraints is being built
   std::shared_ptr<const System> system;  // the installed system (null before the first)
   std::string error;  // why the current constraints cannot be solved; empty when they can
+  /// Set once the local step failed and the fallback took over: "GPU local step failed
+  /// (<what>); continuing on the CPU". Empty before; never changes after.
+  std::string fallback;
+  std::string localStep;  // LocalStep::name() of the step in use
 };
 
 class Session {
  public:
-  /// `model` and `local` must outlive the session; `local` is used by the worker thread only.
+  /// `model` and `local` must outlive the session; `local` is used by the worker thread only
+  /// (and no more once the fallback has taken over from it).
   Session(const ArapModel& model, LocalStep& local, SessionOptions options = {});
   ~Session();  // stops the worker (after its current iteration or build)
   Session(const Session&) = delete;
@@ -77,11 +91,15 @@ class Session {
 
  private:
   struct Pending;
+  class Takeover;
   void run();
-  void publish(bool idle);
 
   const ArapModel& model_;
-  Deformer deformer_;                         // touched by the worker only (and the constructor)
+  // Touched by the worker only (and the constructor). The deformer runs on `local_`, which
+  // forwards to the caller's step until it fails, then to the fallback; the deformer is made
+  // again then, for the fallback's precision (see convergence.hpp).
+  std::unique_ptr<Takeover> local_;
+  std::unique_ptr<Deformer> deformer_;
   std::shared_ptr<const Ordering> ordering_;  // the mesh's, computed by the first build
 
   mutable std::mutex mutex_;
