@@ -19,3 +19,7 @@ foreach(part gpu render ui)
     add_subdirectory(${part})
   endif()
 endforeach()
+# The GPU tests run the tool too (gpu_fallback_test.cpp).
+if(TARGET gpu_tests AND TARGET arap)
+  add_dependencies(gpu_tests arap)
+endif()

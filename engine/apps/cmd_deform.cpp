@@ -43,6 +43,7 @@ std::string reportJson(const DeformResult& r) {
                         {"energy_type", std::string(arap::toString(r.model->energyType))},
                         {"weights", std::string(arap::toString(r.model->weightType))},
                         {"backend", r.backend},
+                        {"backend_fallback", r.fallback},
                         {"solver", r.solver},
                         {"factorize_ms", r.factorizeMs},
                         {"ordering", r.ordering},

@@ -84,6 +84,12 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
     result.iterations = session.history();
     result.converged = last.converged;
     result.deformed = *last.positions;
+    if (!last.fallback.empty()) {
+      // The device failed mid-run and the CPU step finished the solve: so the result is the
+      // CPU's, and the report says which step ended it.
+      result.backend = "cpu";
+      result.fallback = last.fallback;
+    }
   } else {
     result.deformed = model.rest.positions;
     result.scenario.constraints.applyTargets(model.rest.positions, result.deformed);
@@ -91,6 +97,8 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   // Said once the run has succeeded, so that a failure prints its error line alone.
   if (!choice->reason.empty() && options.backend == Backend::Auto && options.progress)
     std::fprintf(stderr, "backend: using the CPU local step (%s)\n", choice->reason.c_str());
+  if (!result.fallback.empty() && options.progress)
+    std::fprintf(stderr, "backend: %s\n", result.fallback.c_str());
   // The reported energy is always computed in double on the CPU, whatever the backend.
   result.energy = result.backend == "cpu" && !result.iterations.empty()
                       ? result.iterations.back().energy

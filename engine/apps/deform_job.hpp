@@ -32,7 +32,8 @@ struct DeformResult {
   arap::Scenario scenario;
   std::filesystem::path meshPath;
   std::unique_ptr<arap::ArapModel> model;
-  std::string backend;  // "cpu" or "gpu"
+  std::string backend;   // "cpu" or "gpu": the step that ended the solve
+  std::string fallback;  // why the GPU step gave way to the CPU mid-run; empty when it did not
   std::string solver;
   double factorizeMs = 0;
   std::string ordering;

@@ -4,7 +4,10 @@
 #include <array>
 #include <bit>
 #include <cassert>
+#include <charconv>
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
 #include <optional>
 #include <span>
 #include <vector>
@@ -189,6 +192,9 @@ struct GpuLocalStep::Impl {
   // The quaternion half the next fit writes (the other holds the last fit's rotations).
   std::uint32_t parity = 1;
   GpuLocalStepTimings timings;
+  // The fault hook (kFailAfterVariable): fits that succeed before every later one throws.
+  std::optional<std::uint64_t> failAfter;
+  std::uint64_t fits = 0;
 };
 
 // The format of each texel binding's view (arap_shared.h).
@@ -451,6 +457,22 @@ GpuLocalStep::~GpuLocalStep() = default;
 
 namespace {
 
+// Tests make a device "lost" mid-run with it: after N fits, every fit throws as fit() does when
+// the device is lost (vk::DeviceLostError from the submission or the fence).
+constexpr const char* kFailAfterVariable = "ARAP_FAULT_GPU_FAIL_AFTER";
+
+arap::Result<std::optional<std::uint64_t>> failAfterFromEnvironment() {
+  const char* text = std::getenv(kFailAfterVariable);
+  if (!text || !*text) return std::optional<std::uint64_t>();
+  std::uint64_t n = 0;
+  const char* end = text + std::strlen(text);
+  const auto [last, ec] = std::from_chars(text, end, n);
+  if (ec != std::errc() || last != end)
+    return arap::makeError(std::string(kFailAfterVariable) + "='" + text +
+                           "': expected a whole number of fits");
+  return std::optional<std::uint64_t>(n);
+}
+
 arap::Result<std::unique_ptr<GpuLocalStep::Impl>> makeImpl(std::unique_ptr<gpu::Context> owned,
                                                            const gpu::Context& context,
                                                            const arap::ArapModel& model,
@@ -472,8 +494,11 @@ arap::Result<std::unique_ptr<GpuLocalStep::Impl>> makeImpl(std::unique_ptr<gpu::
   if (gpu::groupCount(n, sh::kLocalGroupSize) > limits.maxComputeWorkGroupCount[0])
     return arap::makeError("GPU local step: too many vertices for one dispatch");
   assert(!mesh || (mesh->vertexCount() == n && &mesh->context() == &context));
+  auto failAfter = failAfterFromEnvironment();
+  if (!failAfter) return failAfter.error();
   auto impl = std::make_unique<GpuLocalStep::Impl>(std::move(owned), context, model, mesh);
   impl->vertexCount = n;
+  impl->failAfter = *failAfter;
   const arap::Positions& rest = model.rest.positions;
   impl->origin = 0.5 * (rest.colwise().minCoeff() + rest.colwise().maxCoeff()).transpose();
   try {
@@ -512,6 +537,10 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
   Impl& m = *impl_;
   const std::size_t n = m.vertexCount;
   assert(static_cast<std::size_t>(current.rows()) == n);
+  if (m.failAfter && m.fits >= *m.failAfter)  // and so on: a lost device stays lost
+    throw vk::DeviceLostError("fault injected by " + std::string(kFailAfterVariable) + "=" +
+                              std::to_string(*m.failAfter));
+  ++m.fits;
   const auto start = std::chrono::steady_clock::now();
   GpuLocalStepTimings t;
 

@@ -10,6 +10,10 @@
 // buffers: it reads the borrowed DeviceMesh's triangles and face lists (never written after
 // creation) and never its positions, which the caller publishes (DeviceMesh::publish) from the
 // thread that renders. One thread at a time may call fit() on one step.
+//
+// Faults: a fit on a lost device throws (vk::DeviceLostError); arap::Session then goes on with
+// the CPU step. For tests, ARAP_FAULT_GPU_FAIL_AFTER=N in the environment when the step is made
+// lets N fits succeed and makes every later one throw so.
 #include <cstdint>
 #include <memory>
 #include <string>

@@ -173,6 +173,10 @@ bool EditorApp::frame() {
   session_.solver().setTolerance(tolerance_);
   const StepStats step = session_.solver().update();
   solveScope.reset();
+  if (!step.notice.empty()) {  // the GPU step failed and the CPU one took over, once
+    std::fprintf(stderr, "edit: %s\n", step.notice.c_str());
+    setStatus(step.notice, true);
+  }
   if (step.iterations > 0) {
     lastStep_ = step;
     poseDirty_ = true;

@@ -60,6 +60,10 @@ StepStats SolverDriver::update() {
   }
   stats.energy = snapshot_.energy;
   lastVersion_ = snapshot_.version;
+  if (!snapshot_.fallback.empty() && !fallbackSaid_) {
+    stats.notice = snapshot_.fallback;
+    fallbackSaid_ = true;
+  }
   return stats;
 }
 

@@ -21,6 +21,9 @@ struct StepStats {
   double localMs = 0;  // of the last of them
   double solveMs = 0;
   double energy = 0;
+  /// Said once, by the first update() after the local step failed and the CPU one took over
+  /// (see arap::SessionSnapshot::fallback): for the status line. Empty otherwise.
+  std::string notice;
 };
 
 class SolverDriver {
@@ -67,6 +70,8 @@ class SolverDriver {
   double energy() const { return snapshot_.energy; }
   /// How many systems the session built (for the panel and tests).
   int builds() const { return session_->builds(); }
+  /// Why the session left its local step for the CPU one; empty while it has not.
+  const std::string& fallback() const { return snapshot_.fallback; }
 
  private:
   const arap::ArapModel& model_;
@@ -81,6 +86,7 @@ class SolverDriver {
   std::uint64_t constraintsChange_ = 0;  // the session's number of our last setConstraints
   std::uint64_t poseChange_ = 0;         // ... of our last restorePose or resetPose
   std::uint64_t lastVersion_ = 0;        // snapshot version of the last update()
+  bool fallbackSaid_ = false;            // an update() has returned the fallback's notice
 };
 
 }  // namespace engine::ui

@@ -1,6 +1,9 @@
 // The solver driver: the editor's view of the solving session. Refactors only when the
 // constrained set changes, shows a restored pose at once, drops overtaken builds, reports a
-// refused system, and converges on its own thread.
+// refused system, converges on its own thread, and keeps every edit when the local step fails.
+#include <limits>
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 
 #include "arap/scenario.hpp"
@@ -115,6 +118,62 @@ TEST(SolverDriver, UpdateNeverBlocksAndTheWorkerStopsWhenConverged) {
   const int iterations = driver.iterations();
   for (int frame = 0; frame < 20; ++frame) EXPECT_EQ(driver.update().iterations, 0);
   EXPECT_EQ(driver.iterations(), iterations);
+}
+
+// The CPU step for `failAfter` fits, then a throw on every fit, as a GPU step on a lost device.
+class LostDeviceStep final : public arap::LocalStep {
+ public:
+  LostDeviceStep(const arap::ArapModel& model, int failAfter)
+      : inner_(arap::makeCpuLocalStep(model)), failAfter_(failAfter) {}
+  std::string name() const override { return "gpu (test device)"; }
+  double precision() const override { return std::numeric_limits<float>::epsilon(); }
+  void fit(const arap::Positions& current, const arap::FitRequest& out) override {
+    if (++fits_ > failAfter_) throw std::runtime_error("device lost");
+    inner_->fit(current, out);
+  }
+
+ private:
+  std::unique_ptr<arap::LocalStep> inner_;
+  int failAfter_;
+  int fits_ = 0;  // the session's thread only
+};
+
+TEST(SolverDriver, KeepsEveryEditWhenTheLocalStepFails) {
+  Fixture f;
+  // The same edits on a driver whose step fails early and on one on the CPU step throughout.
+  LostDeviceStep lost(f.model, 4);
+  SolverDriver failing(f.model, lost);
+  SolverDriver cpu(f.model, *f.local);
+  arap::Positions undone = f.model.rest.positions;
+  undone.col(1).array() += 0.05;
+  for (SolverDriver* driver : {&failing, &cpu}) {
+    driver->setConstraints(f.bend(0.2));
+    driver->poll(true);
+    driver->setConstraints(f.bend(0.3));  // a drag, taken in while the device fails
+    driver->restorePose(undone);          // an undo
+    driver->setConstraints(f.bend(0.25, -0.5));
+    driver->setAcceleration(arap::Acceleration::None);
+    driver->converge(1e-10);
+  }
+  const std::string message = "GPU local step failed (device lost); continuing on the CPU";
+  EXPECT_EQ(failing.fallback(), message);
+  EXPECT_TRUE(cpu.fallback().empty());
+  EXPECT_TRUE(failing.converged());
+  EXPECT_EQ(failing.builds(), 2);
+  const auto handle = f.bend(0.25).handles[0].vertices[0];
+  EXPECT_NEAR(failing.positions()(handle, 1), f.model.rest.positions(handle, 1) + 0.25, 1e-12);
+  const arap::Positions& a = failing.positions();
+  const arap::Positions& b = cpu.positions();
+  EXPECT_LT(std::sqrt((a - b).rowwise().squaredNorm().mean()) / arap::boundingBoxDiagonal(b), 1e-9);
+  // The status line hears of it once.
+  EXPECT_EQ(failing.update().notice, message);
+  EXPECT_TRUE(failing.update().notice.empty());
+  EXPECT_TRUE(cpu.update().notice.empty());
+  // And edits after it go on as before, on the CPU step.
+  failing.setConstraints(f.bend(0.1, -0.5));
+  failing.converge(1e-10);
+  EXPECT_NEAR(failing.positions()(handle, 1), f.model.rest.positions(handle, 1) + 0.1, 1e-12);
+  EXPECT_TRUE(failing.update().notice.empty());
 }
 
 }  // namespace
