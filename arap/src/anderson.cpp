@@ -8,7 +8,7 @@
 
 namespace arap::detail {
 
-Anderson::Anderson(int window) : window_(std::max(1, window)) {
+Anderson::Anderson(int window) : window_(std::clamp(window, 1, kMaxWindow)) {
   dF_.resize(static_cast<std::size_t>(window_));
   dG_.resize(static_cast<std::size_t>(window_));
   gram_.setZero(window_, window_);
@@ -21,29 +21,49 @@ void Anderson::reset() {
 }
 
 bool Anderson::extrapolate(const FreeVectors& x, const FreeVectors& g, FreeVectors& out) {
-  f_ = g - x;
+  const Eigen::Index size = x.size();
   if (!havePrevious_) {
-    fPrevious_ = f_;
+    fPrevious_ = g - x;
     gPrevious_ = g;
     havePrevious_ = true;
     return false;
   }
   const int slot = next_;
   const auto s = static_cast<std::size_t>(slot);
-  dF_[s] = f_ - fPrevious_;
-  dG_[s] = g - gPrevious_;
   next_ = (next_ + 1) % window_;
   count_ = std::min(count_ + 1, window_);
-  fPrevious_.swap(f_);  // f_k is kept for the next step; f_ becomes scratch
-  gPrevious_ = g;
-  const FreeVectors& f = fPrevious_;
+  dF_[s].resize(x.rows(), 3);
+  dG_[s].resize(x.rows(), 3);
 
-  // The new column's products with the others, and every column's product with f_k.
+  // One pass over the vectors: the new residual f_k = g − x and differences, the history's
+  // update, and the products the normal equations need (the new column with every column, and
+  // every column with f_k), rather than a pass over memory for each.
+  const double* columns[kMaxWindow];
+  for (int j = 0; j < count_; ++j) columns[j] = dF_[static_cast<std::size_t>(j)].data();
+  double withNew[kMaxWindow] = {}, withF[kMaxWindow] = {};
+  const double* xs = x.data();
+  const double* gs = g.data();
+  double* fp = fPrevious_.data();
+  double* gp = gPrevious_.data();
+  double* df = dF_[s].data();
+  double* dg = dG_[s].data();
+  for (Eigen::Index i = 0; i < size; ++i) {
+    const double f = gs[i] - xs[i];
+    const double d = f - fp[i];
+    df[i] = d;
+    dg[i] = gs[i] - gp[i];
+    fp[i] = f;
+    gp[i] = gs[i];
+    for (int j = 0; j < count_; ++j) {
+      const double c = columns[j][i];  // the new column's entry is d, written above
+      withNew[j] += d * c;
+      withF[j] += c * f;
+    }
+  }
   Eigen::VectorXd rhs(count_);
   for (int j = 0; j < count_; ++j) {
-    const auto& column = dF_[static_cast<std::size_t>(j)];
-    gram_(slot, j) = gram_(j, slot) = dF_[s].cwiseProduct(column).sum();
-    rhs[j] = column.cwiseProduct(f).sum();
+    gram_(slot, j) = gram_(j, slot) = withNew[j];
+    rhs[j] = withF[j];
   }
   // Normal equations on columns scaled to unit norm, with a little Tikhonov regularisation:
   // near convergence consecutive differences are nearly parallel and the plain system would be
@@ -58,8 +78,16 @@ bool Anderson::extrapolate(const FreeVectors& x, const FreeVectors& g, FreeVecto
     reset();
     return false;
   }
-  out = g;
-  for (int j = 0; j < count_; ++j) out.noalias() -= theta[j] * dG_[static_cast<std::size_t>(j)];
+  // x_{k+1} = g − ΔG θ, in one pass.
+  out.resize(x.rows(), 3);
+  const double* images[kMaxWindow];
+  for (int j = 0; j < count_; ++j) images[j] = dG_[static_cast<std::size_t>(j)].data();
+  double* o = out.data();
+  for (Eigen::Index i = 0; i < size; ++i) {
+    double v = gs[i];
+    for (int j = 0; j < count_; ++j) v -= theta[j] * images[j][i];
+    o[i] = v;
+  }
   return true;
 }
 

@@ -16,7 +16,8 @@ namespace arap::detail {
 
 class Anderson {
  public:
-  /// `window` m ≥ 1: how many differences are kept.
+  static constexpr int kMaxWindow = 64;
+  /// `window` m, clamped to [1, kMaxWindow]: how many differences are kept.
   explicit Anderson(int window);
 
   /// Forgets the history (the map changed: new constraints or targets).
@@ -33,7 +34,7 @@ class Anderson {
   int next_ = 0;   // the ring slot the next difference goes to
   bool havePrevious_ = false;
   std::vector<FreeVectors> dF_, dG_;  // ring of differences
-  FreeVectors f_, fPrevious_, gPrevious_;
+  FreeVectors fPrevious_, gPrevious_;
   Eigen::MatrixXd gram_;  // window × window: ΔF_iᵀ ΔF_j
 };
 
