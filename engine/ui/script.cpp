@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <utility>
 
 #include <nlohmann/json.hpp>
+#include "arap/file_io.hpp"
 #include "engine/ui/keys.hpp"
 
 namespace engine::ui {
@@ -15,6 +14,15 @@ namespace engine::ui {
 namespace {
 
 using Json = nlohmann::json;
+
+// A bad value in a message: a string quoted and cut at 40 bytes, anything else by its type, so
+// that a message never repeats a huge or deeply nested value.
+std::string shown(const Json& value) {
+  if (!value.is_string()) return std::string("a value of type ") + value.type_name();
+  const auto& text = value.get_ref<const std::string&>();
+  const std::string cut = text.size() > 40 ? text.substr(0, 40) + "..." : text;
+  return Json(cut).dump(-1, ' ', false, Json::error_handler_t::replace);
+}
 
 struct NamedKey {
   std::string_view name;
@@ -113,7 +121,7 @@ bool readEvent(const Json& j, InputEvent& e, std::string& error) {
     if (!j["mods"].is_array()) return error = "\"mods\" must be a list", false;
     for (const auto& m : j["mods"]) {
       auto bit = m.is_string() ? valueOf(kMods, m.get<std::string>()) : std::nullopt;
-      if (!bit) return error = "unknown mod " + m.dump(), false;
+      if (!bit) return error = "unknown mod " + shown(m), false;
       e.mods |= *bit;
     }
   }
@@ -121,7 +129,7 @@ bool readEvent(const Json& j, InputEvent& e, std::string& error) {
     if (!j.contains("action") || !j["action"].is_string())
       return error = "\"action\" missing", false;
     auto a = valueOf(kActions, j["action"].get<std::string>());
-    if (!a) return error = "unknown action " + j["action"].dump(), false;
+    if (!a) return error = "unknown action " + shown(j["action"]), false;
     e.action = *a;
     return true;
   };
@@ -130,7 +138,7 @@ bool readEvent(const Json& j, InputEvent& e, std::string& error) {
       auto key = j.contains("key") && j["key"].is_string()
                      ? keyFromName(j["key"].get<std::string>())
                      : std::nullopt;
-      if (!key) return error = "unknown key " + (j.contains("key") ? j["key"].dump() : ""), false;
+      if (!key) return error = "unknown key " + (j.contains("key") ? shown(j["key"]) : ""), false;
       e.key = *key;
       return action();
     }
@@ -245,11 +253,10 @@ arap::Result<Script> parseScript(std::string_view json, const std::string& sourc
 }
 
 arap::Result<Script> loadScript(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return arap::makeError(path.string() + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseScript(ss.str(), path.string());
+  // A folder, FIFO or device is refused without blocking; a script is text of bounded size.
+  auto text = arap::readRegularFile(path, arap::kMaxScenarioBytes);
+  if (!text) return text.error();
+  return parseScript(*text, path.string());
 }
 
 std::string toJson(const Script& script) {
