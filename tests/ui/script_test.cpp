@@ -102,13 +102,14 @@ TEST(Script, KeyNames) {
 TEST(Script, BadValuesAreShownShortly) {
   // A key name of 100 kB and a nested action are named briefly, not echoed.
   const std::string huge(100000, 'K');
-  auto bad = parseScript(R"({"events":[{"frame":0,"type":"key","key":")" + huge +
-                             R"(","action":"press"}]})",
-                         "huge.json");
+  auto bad = parseScript(
+      R"({"events":[{"frame":0,"type":"key","key":")" + huge + R"(","action":"press"}]})",
+      "huge.json");
   ASSERT_FALSE(bad);
   EXPECT_LT(bad.error().message.size(), 200u) << bad.error().message.substr(0, 300);
   EXPECT_NE(bad.error().message.find("unknown key \"KKKK"), std::string::npos);
-  bad = parseScript(R"({"events":[{"frame":0,"type":"key","key":"R","action":[[[1]]]}]})", "a.json");
+  bad =
+      parseScript(R"({"events":[{"frame":0,"type":"key","key":"R","action":[[[1]]]}]})", "a.json");
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().message.find("\"action\" missing"), std::string::npos);
   bad = parseScript(R"({"events":[{"frame":0,"type":"key","key":"R","mods":[{"a":[1,2]}],
@@ -120,19 +121,17 @@ TEST(Script, BadValuesAreShownShortly) {
 }
 
 TEST(Script, AFifoOrFolderIsRefusedWithoutBlocking) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("arap-script-test-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("arap-script-test-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto fifo = dir / "script.json";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   auto r = loadScript(fifo);  // nothing writes to it: opening it for reading would block
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("not a regular file"), std::string::npos)
-      << r.error().message;
+  EXPECT_NE(r.error().message.find("not a regular file"), std::string::npos) << r.error().message;
   r = loadScript(dir);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("not a regular file"), std::string::npos)
-      << r.error().message;
+  EXPECT_NE(r.error().message.find("not a regular file"), std::string::npos) << r.error().message;
   std::filesystem::remove_all(dir);
 }
 
