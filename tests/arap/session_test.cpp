@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "arap/local_step.hpp"
+#include "arap/lost_device_step.hpp"
 #include "arap/scenario.hpp"
 
 namespace {
@@ -40,27 +41,7 @@ double rmsOverDiagonal(const arap::Positions& a, const arap::Positions& b) {
   return std::sqrt((a - b).rowwise().squaredNorm().mean()) / arap::boundingBoxDiagonal(b);
 }
 
-// The CPU step for its first `failAfter` fits, then a throw on every fit, as a GPU step whose
-// device was lost; named and as precise as a GPU step, so that the fallback has to change both.
-class LostDeviceStep final : public arap::LocalStep {
- public:
-  LostDeviceStep(const arap::ArapModel& model, int failAfter)
-      : inner_(arap::makeCpuLocalStep(model)), failAfter_(failAfter) {}
-  std::string name() const override { return "gpu (test device)"; }
-  double precision() const override { return std::numeric_limits<float>::epsilon(); }
-  void fit(const arap::Positions& current, const arap::FitRequest& out) override {
-    if (++fits > failAfter_) {
-      ++failures;
-      throw std::runtime_error("device lost");
-    }
-    inner_->fit(current, out);
-  }
-  std::atomic<int> fits = 0, failures = 0;
-
- private:
-  std::unique_ptr<arap::LocalStep> inner_;
-  int failAfter_;
-};
+using arap::test::LostDeviceStep;
 
 constexpr const char* kFallbackMessage =
     "GPU local step failed (device lost); continuing on the CPU";

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "arap/lost_device_step.hpp"
 #include "arap/scenario.hpp"
 #include "engine/ui/solver_driver.hpp"
 
@@ -120,23 +121,7 @@ TEST(SolverDriver, UpdateNeverBlocksAndTheWorkerStopsWhenConverged) {
   EXPECT_EQ(driver.iterations(), iterations);
 }
 
-// The CPU step for `failAfter` fits, then a throw on every fit, as a GPU step on a lost device.
-class LostDeviceStep final : public arap::LocalStep {
- public:
-  LostDeviceStep(const arap::ArapModel& model, int failAfter)
-      : inner_(arap::makeCpuLocalStep(model)), failAfter_(failAfter) {}
-  std::string name() const override { return "gpu (test device)"; }
-  double precision() const override { return std::numeric_limits<float>::epsilon(); }
-  void fit(const arap::Positions& current, const arap::FitRequest& out) override {
-    if (++fits_ > failAfter_) throw std::runtime_error("device lost");
-    inner_->fit(current, out);
-  }
-
- private:
-  std::unique_ptr<arap::LocalStep> inner_;
-  int failAfter_;
-  int fits_ = 0;  // the session's thread only
-};
+using arap::test::LostDeviceStep;
 
 TEST(SolverDriver, KeepsEveryEditWhenTheLocalStepFails) {
   Fixture f;
