@@ -19,6 +19,7 @@
 #include <Eigen/SparseCholesky>
 #ifdef ARAP_HAVE_CHOLMOD
 #include <cholmod.h>
+#include <dlfcn.h>
 #endif
 
 namespace arap {
@@ -35,21 +36,25 @@ double msSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
-// Bins (row, col) entries of an n × n matrix on a grid for System::matrixPattern().
+// Bins (row, col) entries of an n × n matrix on a grid for System::matrixPattern(), through a
+// table of each index's cell (a factor has millions of entries: two divisions each showed).
 class PatternBinner {
  public:
-  explicit PatternBinner(std::size_t n) : n_(std::max<std::size_t>(n, 1)) {
-    image_.size = static_cast<int>(std::min<std::size_t>(128, n_));
+  explicit PatternBinner(std::size_t n) {
+    const std::size_t size = std::max<std::size_t>(n, 1);
+    image_.size = static_cast<int>(std::min<std::size_t>(128, size));
     image_.counts.assign(static_cast<std::size_t>(image_.size) * image_.size, 0);
+    cell_.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      cell_[i] = static_cast<std::uint32_t>(i * static_cast<std::size_t>(image_.size) / size);
   }
   void add(std::size_t row, std::size_t col) {
-    const std::size_t r = row * image_.size / n_, c = col * image_.size / n_;
-    ++image_.counts[r * static_cast<std::size_t>(image_.size) + c];
+    ++image_.counts[cell_[row] * static_cast<std::size_t>(image_.size) + cell_[col]];
   }
   SparsityImage take() { return std::move(image_); }
 
  private:
-  std::size_t n_;
+  std::vector<std::uint32_t> cell_;
   SparsityImage image_;
 };
 
@@ -105,7 +110,24 @@ cholmod_sparse viewOf(const LowerColumns& a, bool patternOnly) {
   return s;
 }
 
+// Debian's CHOLMOD opens an OpenMP parallel region (with a fixed thread count, so
+// OMP_NUM_THREADS does not reach it) around small scatter loops of every supernode of a
+// supernodal factorization. On igea (134k vertices, 12k supernodes) the wake-ups and futex
+// calls of those regions cost a fifth of the factorization: 750 → 595 ms on 2 cores with them
+// serialized. Nothing else here uses OpenMP (the BLAS is OpenBLAS's pthread build), so make
+// every OpenMP region inactive, once, through the runtime CHOLMOD loaded; a CHOLMOD without
+// OpenMP has no such runtime and nothing happens.
+void serializeCholmodOpenMp() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    using SetLevels = void (*)(int);
+    if (void* f = dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"))
+      reinterpret_cast<SetLevels>(f)(0);
+  });
+}
+
 void startQuiet(cholmod_common& c) {
+  serializeCholmodOpenMp();
   cholmod_start(&c);
   c.print = 0;  // failures are reported through our own messages
   c.error_handler = nullptr;
@@ -189,7 +211,7 @@ class CholmodSystem final : public System {
     std::memcpy(x.data(), x_->x, sizeof(double) * 3 * freeCount());
   }
 
-  SparsityImage factorImage() const { return patternOf(*factor_); }
+  SparsityImage factorImage() const override { return patternOf(*factor_); }
 
  private:
   // CHOLMOD keeps status and workspace in its common block, so even a solve writes to it.
@@ -223,7 +245,7 @@ class EigenSystem final : public System {
     return {};
   }
   void solve(const FreeVectors& b, FreeVectors& x) const override { x = solver_.solve(b); }
-  SparsityImage factorImage() const {
+  SparsityImage factorImage() const override {
     const SparseMatrix l = solver_.matrixL();
     PatternBinner bin(static_cast<std::size_t>(l.rows()));
     for (Eigen::Index col = 0; col < l.outerSize(); ++col)
@@ -285,6 +307,11 @@ std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, Ordering
   (void)method;
 #endif
   return ordering;
+}
+
+const SparsityImage& System::factorPattern() const {
+  std::call_once(factorPatternOnce_, [this] { factorPattern_ = factorImage(); });
+  return factorPattern_;
 }
 
 void System::constrainedTerm(const Positions& positions, FreeVectors& out) const {
@@ -373,7 +400,6 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
     system->factorizeMs_ = msSince(start);
     system->matrixNonZeros_ = lff.rows.size();
     system->matrixPattern_ = lff.pattern();
-    system->factorPattern_ = system->factorImage();
     return std::shared_ptr<const System>(std::move(system));
   };
 

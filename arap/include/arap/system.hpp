@@ -2,6 +2,7 @@
 // The global step for one constrained set: L_ff p_f = b_f − L_fc x_c, factored once.
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <vector>
@@ -83,11 +84,15 @@ class System {
   std::size_t matrixNonZeros() const { return matrixNonZeros_; }
   std::size_t factorNonZeros() const { return factorNonZeros_; }
   /// L_ff (lower triangle, free vertices in vertex order) and its Cholesky factor L (in the
-  /// solver's fill-reducing order), binned on a grid of at most 128 × 128 cells.
+  /// solver's fill-reducing order), binned on a grid of at most 128 × 128 cells. The factor's
+  /// image is made on the first call (binning millions of non-zeros is not worth paying on
+  /// every constraint change when nobody looks); any thread may ask.
   const SparsityImage& matrixPattern() const { return matrixPattern_; }
-  const SparsityImage& factorPattern() const { return factorPattern_; }
+  const SparsityImage& factorPattern() const;
 
  protected:
+  virtual SparsityImage factorImage() const = 0;
+
   struct Coupling {  // one entry of −L_fc: free row, constrained vertex, weight w
     std::uint32_t row, vertex;
     double weight;
@@ -103,7 +108,10 @@ class System {
   std::size_t matrixNonZeros_ = 0;
   std::size_t factorNonZeros_ = 0;
   SparsityImage matrixPattern_;
-  SparsityImage factorPattern_;
+
+ private:
+  mutable std::once_flag factorPatternOnce_;
+  mutable SparsityImage factorPattern_;
 };
 
 }  // namespace arap
