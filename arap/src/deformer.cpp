@@ -172,11 +172,25 @@ IterationStats Deformer::iterate() {
         accepted = true;
       } else {
         // Keep the accelerated iterate only if it does not raise the energy; the plain step
-        // never does, so the energy never rises either way.
-        scatter(extrapolated_);
-        fitValid_ = false;
-        ensureFit(stats.localMs);
-        accepted = energy_ <= energyBefore;
+        // never does, so the energy never rises either way. Judging it takes a local step, but
+        // one that points uphill need not be judged. With the rotations of x_k held, the
+        // energy is a quadratic in the free positions whose minimiser is G(x_k) and whose
+        // Hessian is a positive multiple of L_ff, so its gradient at x_k is a positive multiple
+        // of −L_ff (G(x_k) − x_k); by the envelope theorem that is also the gradient of
+        // E(x) = min_R E(x, R). Measured on the bend benchmark, every extrapolation with a
+        // positive slope along it was refused when fitted (dino: 112 of 112 over a run to
+        // convergence; igea: 39 of 39 in the first 201 iterations), each costing a local step.
+        const auto slope = Clock::now();
+        step_.noalias() = image_ - free_;
+        proposal_.noalias() = extrapolated_ - free_;
+        stats.uphill = system_->form(step_, proposal_) < 0;
+        stats.accelMs += msSince(slope);  // part of the acceleration's cost
+        if (!stats.uphill) {
+          scatter(extrapolated_);
+          fitValid_ = false;
+          ensureFit(stats.localMs);
+          accepted = energy_ <= energyBefore;
+        }
         // A refused extrapolation says the history no longer describes the map near x_k
         // (the rotations have moved on): restart it from this step. Measured on the bend
         // benchmark, restarting cut the iterations to convergence by a quarter at indorelax

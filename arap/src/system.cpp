@@ -7,6 +7,8 @@
 // nothing.
 #include "arap/system.hpp"
 
+#include <array>
+#include <cassert>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -14,6 +16,7 @@
 #include <string>
 
 #include "arap/trace.hpp"
+#include "parallel.hpp"
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -30,6 +33,8 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 
 // Free vertices below which Auto takes CHOLMOD's simplicial factorization (see build()).
 constexpr std::size_t kSimplicialBelow = 40000;
+// Free vertices from which a solve runs in two lanes (see CholmodSystem::solve).
+constexpr std::size_t kSplitSolveFrom = 40000;
 
 double msSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -156,13 +161,17 @@ SparsityImage patternOf(const cholmod_factor& f) {
 
 class CholmodSystem final : public System {
  public:
-  CholmodSystem() { startQuiet(common_); }
+  CholmodSystem() {
+    for (Lane& lane : lanes_) startQuiet(lane.common);
+  }
   ~CholmodSystem() override {
-    cholmod_free_dense(&x_, &common_);
-    cholmod_free_dense(&y_, &common_);
-    cholmod_free_dense(&e_, &common_);
+    for (Lane& lane : lanes_) {
+      cholmod_free_dense(&lane.x, &lane.common);
+      cholmod_free_dense(&lane.y, &lane.common);
+      cholmod_free_dense(&lane.e, &lane.common);
+    }
     cholmod_free_factor(&factor_, &common_);
-    cholmod_finish(&common_);
+    for (Lane& lane : lanes_) cholmod_finish(&lane.common);
   }
   CholmodSystem(const CholmodSystem&) = delete;
   CholmodSystem& operator=(const CholmodSystem&) = delete;
@@ -199,25 +208,50 @@ class CholmodSystem final : public System {
 
   void solve(const FreeVectors& b, FreeVectors& x) const override {
     assert(static_cast<std::size_t>(b.rows()) == freeCount());
-    cholmod_dense rhs{};
-    rhs.nrow = rhs.d = freeCount();
-    rhs.ncol = 3;
-    rhs.nzmax = 3 * freeCount();
-    rhs.x = const_cast<double*>(b.data());
-    rhs.xtype = CHOLMOD_REAL;
-    rhs.dtype = CHOLMOD_DOUBLE;
-    cholmod_solve2(CHOLMOD_A, factor_, &rhs, nullptr, &x_, nullptr, &y_, &e_, &common_);
     x.resize(b.rows(), 3);
-    std::memcpy(x.data(), x_->x, sizeof(double) * 3 * freeCount());
+    // A triangular solve is bound by the latency of walking the factor more than by reading
+    // it: on igea (111k unknowns, 5.8M non-zeros, 2 cores) one column takes 24.5 ms and all
+    // three 34 ms. Two lanes (x and y on the calling thread, z on a worker) take 28 ms there;
+    // on indorelax (11k unknowns) the hand-over costs more than it saves (1.45 → 1.6–2.0 ms).
+    if (freeCount() >= kSplitSolveFrom && detail::ThreadPool::shared().size() > 1) {
+      detail::ThreadPool::shared().forChunks(2, 1, [&](std::int64_t lane, std::int64_t, unsigned) {
+        solveColumns(lanes_[static_cast<std::size_t>(lane)], b, x, lane == 0 ? 0 : 2,
+                     lane == 0 ? 2 : 1);
+      });
+    } else {
+      solveColumns(lanes_[0], b, x, 0, 3);
+    }
   }
 
   SparsityImage factorImage() const override { return patternOf(*factor_); }
 
  private:
-  // CHOLMOD keeps status and workspace in its common block, so even a solve writes to it.
-  mutable cholmod_common common_{};
+  // One CHOLMOD common block and solve2's workspaces per lane of a solve: CHOLMOD keeps
+  // status and workspace in its common block, so even a solve writes to it. The factor itself
+  // is only read by a solve and is shared. The factorization uses lane 0's.
+  struct Lane {
+    cholmod_common common{};
+    cholmod_dense *x = nullptr, *y = nullptr, *e = nullptr;
+  };
+
+  void solveColumns(Lane& lane, const FreeVectors& b, FreeVectors& x, std::size_t first,
+                    std::size_t count) const {
+    const std::size_t n = freeCount();
+    cholmod_dense rhs{};
+    rhs.nrow = rhs.d = n;
+    rhs.ncol = count;
+    rhs.nzmax = count * n;
+    rhs.x = const_cast<double*>(b.data() + first * n);  // column-major: columns are contiguous
+    rhs.xtype = CHOLMOD_REAL;
+    rhs.dtype = CHOLMOD_DOUBLE;
+    cholmod_solve2(CHOLMOD_A, factor_, &rhs, nullptr, &lane.x, nullptr, &lane.y, &lane.e,
+                   &lane.common);
+    std::memcpy(x.data() + first * n, lane.x->x, sizeof(double) * count * n);
+  }
+
+  mutable std::array<Lane, 2> lanes_;
+  cholmod_common& common_ = lanes_[0].common;
   cholmod_factor* factor_ = nullptr;
-  mutable cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;  // solve2's workspaces
 };
 
 #else
@@ -314,6 +348,29 @@ const SparsityImage& System::factorPattern() const {
   return factorPattern_;
 }
 
+double System::form(const FreeVectors& a, const FreeVectors& b) const {
+  assert(static_cast<std::size_t>(a.rows()) == freeCount() && b.rows() == a.rows());
+  // Column-major n × 3: coordinate c of row k is at [k + c n].
+  const std::size_t n = freeCount();
+  const double* pa = a.data();
+  const double* pb = b.data();
+  auto dot = [&](std::size_t i, std::size_t j) {
+    return pa[i] * pb[j] + pa[i + n] * pb[j + n] + pa[i + 2 * n] * pb[j + 2 * n];
+  };
+  double sum = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto begin = static_cast<std::size_t>(lowerStart_[k]);
+    const auto end = static_cast<std::size_t>(lowerStart_[k + 1]);
+    double column = lowerValues_[begin] * dot(k, k);  // the diagonal comes first
+    for (std::size_t e = begin + 1; e < end; ++e) {
+      const auto r = static_cast<std::size_t>(lowerRows_[e]);
+      column += lowerValues_[e] * (dot(r, k) + dot(k, r));
+    }
+    sum += column;
+  }
+  return sum;
+}
+
 void System::constrainedTerm(const Positions& positions, FreeVectors& out) const {
   out.setZero(static_cast<Eigen::Index>(freeCount()), 3);
   // L_fc has −w_ij at (free i, constrained j).
@@ -400,6 +457,9 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
     system->factorizeMs_ = msSince(start);
     system->matrixNonZeros_ = lff.rows.size();
     system->matrixPattern_ = lff.pattern();
+    system->lowerStart_ = std::move(lff.start);
+    system->lowerRows_ = std::move(lff.rows);
+    system->lowerValues_ = std::move(lff.values);
     return std::shared_ptr<const System>(std::move(system));
   };
 

@@ -100,6 +100,95 @@ TEST(Anderson, ConvergesToThePlainResultInFarFewerIterations) {
 // Plain iterations contract slowly, so their steps get small long before the pose is close:
 // a run that reports convergence must be within (a small multiple of) its tolerance of the
 // solution, which a test on the step or on the energy change alone would not give.
+// The deformer refuses an extrapolation that points uphill without fitting it, judging the
+// slope of E(x) = min_R E(x, R) at x along a step d by the sign of −(G(x) − x)ᵀ L_ff d. The
+// slope is that times a constant of the energy's definition (4 for spokes: each edge is in the
+// sums of both its ends; 6 for spokes and rims: and in those of the two opposite corners).
+// Check it against central differences of the energy.
+TEST(Anderson, SlopeAlongAStepIsAMultipleOfTheResidualsFormWithLff) {
+  const Problem p = tubeBend();
+  for (auto [energy, factor] :
+       {std::pair{EnergyType::Spokes, 4.0}, {EnergyType::SpokesAndRims, 6.0}}) {
+    const auto model = arap::buildModel(p.mesh, p.scenario.weights, energy);
+    auto local = arap::makeCpuLocalStep(model);
+    arap::Deformer d(model, *local, {.acceleration = Acceleration::None});
+    ASSERT_TRUE(d.setConstraints(p.scenario.constraints).ok());
+    d.run(3, 0.0);  // somewhere along the way, not at the rest pose nor at the solution
+    const arap::Positions x = d.positions();
+    d.iterate();
+    const arap::Positions g = d.positions();  // G(x)
+    const auto& system = *d.system();
+    const auto& free = system.freeVertices();
+    const auto n = static_cast<Eigen::Index>(free.size());
+    arap::FreeVectors step(n, 3), direction(n, 3);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> normal;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const auto v = free[static_cast<std::size_t>(k)];
+      for (int c = 0; c < 3; ++c) {
+        step(k, c) = g(v, c) - x(v, c);
+        direction(k, c) = normal(rng);
+      }
+    }
+    // Along a random direction and along the plain step itself (which must be downhill).
+    for (const arap::FreeVectors* dir : {&direction, &step}) {
+      const double predicted = -factor * system.form(step, *dir);
+      const double h = 1e-6 * arap::boundingBoxDiagonal(x) / dir->norm();
+      auto energyAt = [&](double t) {
+        arap::Positions moved = x;
+        for (Eigen::Index k = 0; k < n; ++k)
+          moved.row(free[static_cast<std::size_t>(k)]) += t * dir->row(k);
+        d.setPositions(moved);
+        return d.energy();
+      };
+      const double measured = (energyAt(h) - energyAt(-h)) / (2 * h);
+      EXPECT_NEAR(predicted, measured, 1e-5 * std::abs(measured))
+          << "energy " << arap::toString(energy) << (dir == &step ? ", along G(x) − x" : "");
+      if (dir == &step) {
+        EXPECT_LT(predicted, 0);
+      }
+    }
+  }
+}
+
+// On dino (14k vertices) the bend benchmark meets stretches where every extrapolation points
+// uphill: those are refused without a local step, and the energy still never rises.
+TEST(Anderson, UphillExtrapolationsAreRefusedWithoutALocalStep) {
+  if (!test::haveShared()) GTEST_SKIP() << "needs ../shared";
+  auto mesh = arap::readMesh(test::sharedDir() / "meshes" / "dino.obj");
+  ASSERT_TRUE(mesh.ok());
+  const auto scenario = arap::makeBendScenario(*mesh);
+  const auto model = arap::buildModel(*mesh, WeightType::CotanClamped, EnergyType::Spokes);
+  auto local = arap::makeCpuLocalStep(model);
+  struct Counting final : arap::LocalStep {
+    arap::LocalStep& inner;
+    int fits = 0;
+    explicit Counting(arap::LocalStep& s) : inner(s) {}
+    std::string name() const override { return inner.name(); }
+    void fit(const arap::Positions& p, const arap::FitRequest& r) override {
+      ++fits;
+      inner.fit(p, r);
+    }
+    double precision() const override { return inner.precision(); }
+  } counting(*local);
+  arap::Deformer d(model, counting, {.acceleration = Acceleration::Anderson, .tolerance = 0});
+  ASSERT_TRUE(d.setConstraints(scenario.constraints).ok());
+  int uphill = 0;
+  double last = d.energy();
+  for (int k = 0; k < 200; ++k) {
+    const int before = counting.fits;
+    const auto stats = d.iterate();
+    if (stats.uphill) {
+      ++uphill;
+      EXPECT_FALSE(stats.accelerated);
+      EXPECT_EQ(counting.fits - before, 1) << "iteration " << k + 1;  // the plain image's fit
+    }
+    EXPECT_LE(stats.energy, last * (1 + 1e-13)) << "iteration " << k + 1;
+    last = stats.energy;
+  }
+  EXPECT_GT(uphill, 10);
+}
+
 TEST(StoppingRule, AConvergedRunIsWithinItsTolerance) {
   const Problem p = tubeBend();
   const auto model = arap::buildModel(p.mesh, p.scenario.weights, p.scenario.energy);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "arap/local_step.hpp"
@@ -210,6 +212,33 @@ TEST(System, EverySolverGivesTheSameResult) {
     d.run(10, 0);
     EXPECT_LT(rmsOverDiagonal(d.positions(), reference.positions()), 1e-10)
         << d.system()->solverName();
+  }
+}
+
+// From 40k free vertices a CHOLMOD solve runs in two lanes (x and y on the caller, z on a
+// worker, each with its own workspaces): it must give what one lane and Eigen give.
+TEST(System, TwoLaneSolveOfALargeSystemMatchesEigen) {
+  const auto tube = arap::makeTube(420, 120);  // 50,400 vertices
+  const auto bend = arap::makeBendScenario(tube);
+  const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
+  const auto mask = bend.constraints.constrainedMask(model.rest.vertexCount());
+  auto eigen = arap::System::build(model, mask, arap::SolverKind::Eigen);
+  auto cholmod = arap::System::build(model, mask, arap::SolverKind::Auto);
+  ASSERT_TRUE(eigen.ok() && cholmod.ok());
+  if ((*cholmod)->solverName() == "eigen-simplicial-ldlt") GTEST_SKIP() << "no CHOLMOD";
+  ASSERT_GE((*cholmod)->freeCount(), 40000u);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  arap::FreeVectors b(static_cast<Eigen::Index>((*cholmod)->freeCount()), 3);
+  for (Eigen::Index k = 0; k < b.size(); ++k) b.data()[k] = uniform(rng);
+  arap::FreeVectors expected, x, again;
+  (*eigen)->solve(b, expected);
+  (*cholmod)->solve(b, x);
+  (*cholmod)->solve(b, again);  // the lanes' workspaces are reused
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_LT((x.col(c) - expected.col(c)).norm(), 1e-10 * expected.col(c).norm())
+        << "column " << c;
+    EXPECT_EQ(x.col(c), again.col(c)) << "column " << c;
   }
 }
 

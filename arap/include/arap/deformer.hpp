@@ -38,6 +38,9 @@ struct IterationStats {
   double accelMs = 0;   // Anderson's extrapolation
   double ms = 0;        // the whole iteration
   bool accelerated = false;  // the accelerated iterate was taken
+  // The accelerated iterate pointed uphill from the current pose (the energy's slope along the
+  // step was not negative), so it was refused without paying a local step to judge it.
+  bool uphill = false;
   double residual = 0;  // RMS ‖G(x) − x‖ / diagonal at the iterate this iteration started from
 };
 
@@ -104,6 +107,7 @@ class Deformer {
   FreeVectors free_;                      // free rows of positions_
   FreeVectors constrained_;               // L_fc x_c for the current targets
   FreeVectors b_, image_, extrapolated_;  // scratch: b_f − L_fc x_c, G(x), Anderson's iterate
+  FreeVectors step_, proposal_;           // scratch: G(x) − x and Anderson's iterate − x
   std::unique_ptr<detail::Anderson> anderson_;
   // sr_arap's residual test of an accelerated iterate, made at the next iteration.
   bool checkPending_ = false;

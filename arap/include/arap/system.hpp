@@ -66,6 +66,10 @@ class System {
   /// x = L_ff⁻¹ b. Reuses workspaces kept in the system, so one caller at a time: a system
   /// may be built on one thread and used on another, but not solved on two at once.
   virtual void solve(const FreeVectors& b, FreeVectors& x) const = 0;
+  /// aᵀ L_ff b summed over the three coordinates (a, b: n_f by 3), in one pass over L_ff's
+  /// lower triangle. The deformer uses it for the slope of the energy along a proposed step.
+  double form(const FreeVectors& a, const FreeVectors& b) const;
+
   /// Convenience for one-off solves: `positions` (#V by 3) holds the targets in its
   /// constrained rows; overwrites its free rows with the solution for the local step's b.
   void solve(const Positions& rhs, Positions& positions) const;
@@ -101,6 +105,9 @@ class System {
   std::vector<std::uint32_t> freeVertices_;  // free index → vertex
   std::vector<std::uint8_t> constrained_;    // #V
   std::vector<Coupling> coupling_;           // sorted by row
+  // L_ff's lower triangle in compressed columns (column k: the diagonal, then rows > k).
+  std::vector<std::int32_t> lowerStart_, lowerRows_;
+  std::vector<double> lowerValues_;
   std::string solverName_;
   std::string orderingName_;
   double factorizeMs_ = 0;
