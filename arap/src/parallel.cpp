@@ -1,10 +1,47 @@
 #include "parallel.hpp"
 
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 namespace arap::detail {
+
+long currentThreadId() {
+#ifdef __linux__
+  return static_cast<long>(syscall(SYS_gettid));
+#else
+  return 0;
+#endif
+}
+
+bool lowerThreadPriority(long id, int nice) {
+#ifdef __linux__
+  // On Linux a nice value belongs to a thread, not to the whole process.
+  return id > 0 && setpriority(PRIO_PROCESS, static_cast<id_t>(id), nice) == 0;
+#else
+  (void)id;
+  (void)nice;
+  return false;
+#endif
+}
+
+bool lowerThreadPriority(int nice) {
+  return lowerThreadPriority(currentThreadId(), nice);
+}
 
 ThreadPool::ThreadPool(unsigned threads) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency()) - 1;
+  workerIds_.assign(threads, 0);
   for (unsigned w = 0; w < threads; ++w) workers_.emplace_back([this, w] { work(w + 1); });
+}
+
+void ThreadPool::lowerPriority(int nice) {
+  std::unique_lock lock(mutex_);
+  // Wait for every worker to have said who it is (they do so first thing).
+  started_.wait(lock, [&] { return startedWorkers_ == workerIds_.size(); });
+  for (long id : workerIds_) lowerThreadPriority(id, nice);
 }
 
 ThreadPool::~ThreadPool() {
@@ -34,6 +71,12 @@ void ThreadPool::runChunks(Loop& loop, unsigned worker) {
 }
 
 void ThreadPool::work(unsigned worker) {
+  {
+    std::lock_guard lock(mutex_);
+    workerIds_[worker - 1] = currentThreadId();
+    ++startedWorkers_;
+  }
+  started_.notify_all();
   std::uint64_t seen = 0;
   for (;;) {
     std::shared_ptr<Loop> loop;

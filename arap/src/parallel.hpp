@@ -16,6 +16,14 @@
 
 namespace arap::detail {
 
+/// Lowers the calling thread's scheduling priority to `nice` (Linux: setpriority on the thread
+/// id; elsewhere nothing happens). Returns whether it took effect.
+bool lowerThreadPriority(int nice);
+/// Lowers the priority of thread `id` (a kernel thread id) to `nice`.
+bool lowerThreadPriority(long id, int nice);
+/// The calling thread's kernel id (0 where there is none).
+long currentThreadId();
+
 class ThreadPool {
  public:
   /// `threads` workers besides the caller (0: hardware concurrency − 1).
@@ -34,6 +42,11 @@ class ThreadPool {
   /// The process-wide pool of the local step.
   static ThreadPool& shared();
 
+  /// Lowers the workers' scheduling priority to `nice` (Linux; elsewhere nothing happens). It
+  /// cannot be raised again without privileges, so only a process that always wants its
+  /// solver behind its other threads (the editor: behind the renderer) should call it.
+  void lowerPriority(int nice);
+
  private:
   using Body = std::function<void(std::int64_t, std::int64_t, unsigned)>;
   // One loop. Workers hold it by shared_ptr, so one that wakes after the loop ended only finds
@@ -50,8 +63,10 @@ class ThreadPool {
   void runChunks(Loop& loop, unsigned worker);
 
   std::vector<std::thread> workers_;
+  std::vector<long> workerIds_;     // kernel thread ids, for lowerPriority
+  std::size_t startedWorkers_ = 0;  // workers that have written their id
   std::mutex mutex_;
-  std::condition_variable wake_, done_;
+  std::condition_variable wake_, done_, started_;
   std::shared_ptr<Loop> loop_;  // the current loop, null between loops
   std::uint64_t generation_ = 0;
   bool stop_ = false;

@@ -77,7 +77,10 @@ arap::Result<void> EditSession::makeSolver(const std::string& backend) {
   auto step = factory_(*model_, backend);
   if (!step) return step.error();
   local_ = std::move(step.value());
-  solver_ = std::make_unique<SolverDriver>(*model_, *local_);
+  // Behind the renderer: while a drag keeps the solver busy, frames come first.
+  arap::SessionOptions options;
+  options.background = true;
+  solver_ = std::make_unique<SolverDriver>(*model_, *local_, options);
   return {};
 }
 

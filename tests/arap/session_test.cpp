@@ -2,12 +2,18 @@
 // while it factors or iterates, stops when converged and resumes on a change.
 #include "arap/session.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -67,6 +73,43 @@ TEST(Session, EqualsASynchronousRun) {
   // The same iterations in the same order: the same pose to the last bit.
   EXPECT_EQ(*done.positions, f.synchronous(f.bend.constraints));
 }
+
+#ifdef __linux__
+// Nice values of this process's threads, from /proc (field 19 of each task's stat).
+std::vector<int> threadNiceValues() {
+  std::vector<int> out;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream in(task.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // after "(comm) "
+    std::string field;
+    for (int k = 3; k <= 19 && fields >> field; ++k)
+      if (k == 19) out.push_back(std::stoi(field));
+  }
+  return out;
+}
+
+// A background session (the editor's) solves behind the renderer: its worker and the local
+// step's pool run at nice 10, and it still solves to the same result.
+TEST(Session, BackgroundSessionRunsItsThreadsAtLowerPriority) {
+  Fixture f;
+  const auto before = threadNiceValues();
+  const auto lowered = [](const std::vector<int>& v) {
+    return std::count_if(v.begin(), v.end(), [](int n) { return n >= 10; });
+  };
+  arap::SessionOptions options;
+  options.background = true;
+  arap::Session session(f.model, *f.sessionStep, options);
+  session.setConstraints(f.bend.constraints);
+  const auto done = session.wait();
+  ASSERT_TRUE(done.error.empty()) << done.error;
+  const auto after = threadNiceValues();
+  // The session's worker, and the pool's workers where there is more than one core.
+  const long expected = std::thread::hardware_concurrency() > 1 ? 2 : 1;
+  EXPECT_GE(lowered(after) - lowered(before), expected);
+  EXPECT_EQ(*done.positions, f.synchronous(f.bend.constraints));
+}
+#endif
 
 TEST(Session, ChangeWhileFactoringDropsTheOvertakenBuild) {
   Fixture f;

@@ -38,6 +38,11 @@ struct SessionOptions {
   /// Makes the local step that takes over when the session's own throws from fit() (once per
   /// session). Empty: a throwing local step stops the solve with an error instead.
   std::function<std::unique_ptr<LocalStep>(const ArapModel&)> fallbackLocalStep = makeCpuLocalStep;
+  /// Solve behind the process's other threads: the worker and the local step's threads run at
+  /// nice +10 (Linux), so a renderer sharing the cores is served first and the solver takes
+  /// what is left. For the editor; read when the session starts, and it stays so for the rest
+  /// of the process.
+  bool background = false;
 };
 
 /// What the worker last published. Cheap to copy: the pose is shared, never modified.
