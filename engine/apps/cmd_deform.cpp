@@ -60,6 +60,7 @@ std::string reportJson(const DeformResult& r) {
                                  {"global_ms", it.globalMs},
                                  {"accel_ms", it.accelMs},
                                  {"accelerated", it.accelerated},
+                                 {"uphill", it.uphill},
                                  {"residual", it.residual}});
   return doc.dump(2) + "\n";
 }

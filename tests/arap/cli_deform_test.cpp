@@ -50,12 +50,14 @@ TEST(CliDeform, WritesMeshAndReport) {
   int accelerated = 0;
   double previous = 1e300;
   for (const auto& it : report["iterations"]) {
-    for (const char* key : {"energy", "ms", "local_ms", "global_ms", "accelerated", "residual"})
+    for (const char* key :
+         {"energy", "ms", "local_ms", "global_ms", "accelerated", "uphill", "residual"})
       EXPECT_TRUE(it.contains(key)) << key;
     EXPECT_GE(it["ms"].get<double>(), it["local_ms"].get<double>());
     EXPECT_LE(it["energy"].get<double>(), previous * (1 + 1e-13));
     previous = it["energy"].get<double>();
     accelerated += it["accelerated"].get<bool>();
+    EXPECT_FALSE(it["accelerated"].get<bool>() && it["uphill"].get<bool>());
   }
   EXPECT_GT(accelerated, 0);
   // Handles are on their targets in the written file, to full precision.
