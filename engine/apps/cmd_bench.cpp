@@ -23,6 +23,7 @@ struct BenchArgs {
   int iterations = 20;
   int factorizations = 3;
   int plainLimit = 3000;
+  int accelLimit = kMaxIterations;
   int window = 5;
   std::string backend = "cpu";
   std::string weights = "cotan_clamped";
@@ -134,7 +135,7 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                                      {.acceleration = arap::Acceleration::None}, args.plainLimit);
   const ConvergeRun accelerated = converge(
       model, *choice->step, system, bend.constraints,
-      {.acceleration = arap::Acceleration::Anderson, .window = args.window}, kMaxIterations);
+      {.acceleration = arap::Acceleration::Anderson, .window = args.window}, args.accelLimit);
   std::vector<double> accelIteration;
   for (const auto& it : accelerated.iterations) accelIteration.push_back(it.ms);
   nlohmann::json toPlain1000 = nullptr;
@@ -228,6 +229,9 @@ void registerBench(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--backend", args->backend, kBackendHelp);
   cmd->add_option("--plain-limit", args->plainLimit,
                   "most plain iterations of the run to convergence without acceleration")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--accel-limit", args->accelLimit,
+                  "most iterations of the accelerated run to convergence (igea needs ~5600)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--accel-window", args->window, "Anderson's history length")
       ->check(CLI::Range(1, 50));

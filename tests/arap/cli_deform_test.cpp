@@ -171,4 +171,25 @@ TEST(CliDeform, BrokenMeshNamesFileAndLine) {
   EXPECT_NE(r.err.find("tube.obj:4:"), std::string::npos) << r.err;
 }
 
+// `arap bench` on the built-in tube: its report's figures are there, and the limits of the
+// runs to convergence hold.
+TEST(CliBench, ReportsFiguresAndKeepsToItsLimits) {
+  test::TempDir dir;
+  const auto out = dir / "bench.json";
+  auto r =
+      test::runCli("bench --iterations 2 --factorizations 1 --plain-limit 4 --accel-limit 3 -o '" +
+                   out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto report = nlohmann::json::parse(test::readText(out));
+  ASSERT_EQ(report.size(), 1u);
+  const auto& mesh = report[0];
+  for (const char* key : {"factorize_ms", "refactorize_ms", "iteration_ms", "local_ms", "global_ms",
+                          "accelerated_iteration_ms", "converge"})
+    EXPECT_TRUE(mesh.contains(key)) << key;
+  EXPECT_LE(mesh["converge"]["none"]["iterations"].get<int>(), 4);
+  EXPECT_LE(mesh["converge"]["anderson"]["iterations"].get<int>(), 3);
+  EXPECT_EQ(mesh["converge"]["anderson"]["converged"], false);  // 3 iterations are too few
+  EXPECT_EQ(test::runCli("bench --accel-limit 0").status, 2);
+}
+
 }  // namespace
