@@ -211,8 +211,9 @@ class CholmodSystem final : public System {
     x.resize(b.rows(), 3);
     // A triangular solve is bound by the latency of walking the factor more than by reading
     // it: on igea (111k unknowns, 5.8M non-zeros, 2 cores) one column takes 24.5 ms and all
-    // three 34 ms. Two lanes (x and y on the calling thread, z on a worker) take 28 ms there;
-    // on indorelax (11k unknowns) the hand-over costs more than it saves (1.45 → 1.6–2.0 ms).
+    // three 34 ms. Two lanes, x and y in one and z in the other, run by the caller and the
+    // pool's worker (the caller takes both when the worker is busy), take 28 ms there; on
+    // indorelax (11k unknowns) the hand-over costs more than it saves (1.45 → 1.6–2.0 ms).
     if (freeCount() >= kSplitSolveFrom && detail::ThreadPool::shared().size() > 1) {
       detail::ThreadPool::shared().forChunks(2, 1, [&](std::int64_t lane, std::int64_t, unsigned) {
         solveColumns(lanes_[static_cast<std::size_t>(lane)], b, x, lane == 0 ? 0 : 2,
