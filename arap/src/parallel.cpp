@@ -27,7 +27,7 @@ bool lowerThreadPriority(long id, int nice) {
 #endif
 }
 
-bool lowerThreadPriority(int nice) {
+bool lowerCurrentThreadPriority(int nice) {
   return lowerThreadPriority(currentThreadId(), nice);
 }
 

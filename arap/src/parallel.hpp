@@ -18,7 +18,7 @@ namespace arap::detail {
 
 /// Lowers the calling thread's scheduling priority to `nice` (Linux: setpriority on the thread
 /// id; elsewhere nothing happens). Returns whether it took effect.
-bool lowerThreadPriority(int nice);
+bool lowerCurrentThreadPriority(int nice);
 /// Lowers the priority of thread `id` (a kernel thread id) to `nice`.
 bool lowerThreadPriority(long id, int nice);
 /// The calling thread's kernel id (0 where there is none).

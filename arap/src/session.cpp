@@ -105,7 +105,7 @@ Session::Session(const ArapModel& model, LocalStep& local, SessionOptions option
       // Measured on the indorelax drag replay (lavapipe, 2 cores): the solver iterating at
       // full speed during a drag took the cores from the renderer's threads; behind them the
       // median frame went from 110 to 88 ms, the scene pass from 29 to 22 ms.
-      detail::lowerThreadPriority(kBackgroundNice);
+      detail::lowerCurrentThreadPriority(kBackgroundNice);
       detail::ThreadPool::shared().lowerPriority(kBackgroundNice);
     }
     run();

@@ -34,16 +34,20 @@ class GpuFallback : public test::GpuTest {
   arap::Scenario bend = arap::makeBendScenario(mesh);
   arap::ArapModel model =
       arap::buildModel(mesh, arap::WeightType::CotanClamped, arap::EnergyType::Spokes);
+
+  // A GPU local step made under ARAP_FAULT_GPU_FAIL_AFTER=`fits` (the hook is read when the
+  // step is made).
+  std::unique_ptr<engine::GpuLocalStep> stepFailingAfter(const char* fits) {
+    FaultHook hook(fits);
+    auto made = engine::GpuLocalStep::create(context(), model);
+    EXPECT_TRUE(made.ok()) << made.error().message;
+    return made.ok() ? std::move(made.value()) : nullptr;
+  }
 };
 
 TEST_F(GpuFallback, TheHookThrowsAsALostDeviceAfterNFits) {
-  std::unique_ptr<engine::GpuLocalStep> step;
-  {
-    FaultHook hook("2");
-    auto made = engine::GpuLocalStep::create(context(), model);
-    ASSERT_TRUE(made.ok()) << made.error().message;
-    step = std::move(made.value());
-  }
+  const auto step = stepFailingAfter("2");
+  ASSERT_TRUE(step);
   arap::Positions rhs;
   const arap::FitRequest request{.rhs = &rhs};
   step->fit(model.rest.positions, request);
@@ -68,13 +72,8 @@ TEST_F(GpuFallback, ABadHookValueIsNamed) {
 }
 
 TEST_F(GpuFallback, TheSessionContinuesOnTheCpu) {
-  std::unique_ptr<engine::GpuLocalStep> gpu;
-  {
-    FaultHook hook("4");
-    auto made = engine::GpuLocalStep::create(context(), model);
-    ASSERT_TRUE(made.ok()) << made.error().message;
-    gpu = std::move(made.value());
-  }
+  const auto gpu = stepFailingAfter("4");
+  ASSERT_TRUE(gpu);
   arap::Session failing(model, *gpu);
   failing.setConstraints(bend.constraints);
   const auto done = failing.wait();
