@@ -1,13 +1,18 @@
 #version 450
 // Key + fill lights and a sky/ground ambient in view space; two-sided so open surfaces read
 // well from behind.
+#include "color.glsl"
 #include "render_shared.h"
+
+// Scene pass: false (an sRGB attachment). An interactive frame draws straight into the output,
+// which may be UNORM.
+layout(constant_id = kSpecEncodeSrgb) const bool kEncodeSrgb = false;
 
 layout(location = 0) in vec3 vViewPos;
 layout(location = 1) in vec3 vViewNormal;
 layout(location = 2) in vec3 vAlbedo;
 
-layout(location = 0) out vec4 outColor;  // linear rgb (sRGB attachment), coverage
+layout(location = 0) out vec4 outColor;  // rgb, coverage
 
 const vec3 kKeyDir = vec3(-0.42, 0.62, 0.66);  // upper left, in front
 const vec3 kKeyColor = vec3(1.00, 0.96, 0.90);
@@ -32,5 +37,5 @@ void main() {
   spec *= spec;
   spec *= spec;
   vec3 color = vAlbedo * diffuse + 0.16 * kKeyColor * spec;
-  outColor = vec4(color, 1.0);
+  outColor = vec4(kEncodeSrgb ? encodeSrgb(color) : color, 1.0);
 }

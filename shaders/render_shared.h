@@ -36,10 +36,12 @@ ARAP_CONST(uint, kPostInput0, 0u);  // SSAO: unused; blur: AO in; composite: sce
 ARAP_CONST(uint, kPostInput1, 1u);  // composite: blurred AO
 ARAP_CONST(uint, kPostDepth, 2u);   // the multisampled depth buffer (1: background)
 
-// Specialization constants of the composite pass (bool each).
-ARAP_CONST(uint, kCompositeEncodeSrgb, 0u);  // the output is UNORM: the shader encodes sRGB
-ARAP_CONST(uint, kCompositeAo, 1u);          // multiply the scene by the blurred AO
-ARAP_CONST(uint, kCompositeAoOnly, 2u);      // debugging: show the AO alone
+// Specialization constants (bool each). Every fragment shader that can write the output image
+// (composite, background, mesh, wireframe) has the first: the output is UNORM, so the shader
+// encodes sRGB. The others are the composite pass's.
+ARAP_CONST(uint, kSpecEncodeSrgb, 0u);
+ARAP_CONST(uint, kCompositeAo, 1u);      // multiply the scene by the blurred AO
+ARAP_CONST(uint, kCompositeAoOnly, 2u);  // debugging: show the AO alone
 
 struct NormalsPush {
   uvec4 counts;  // x: #V

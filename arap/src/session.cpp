@@ -168,6 +168,14 @@ SessionSnapshot Session::wait(std::optional<std::chrono::milliseconds> timeout) 
   return snapshot_;
 }
 
+SessionSnapshot Session::waitUntilTaken(std::uint64_t change) const {
+  std::unique_lock lock(mutex_);
+  // The worker publishes after taking in every change (also when it refuses the constraints or
+  // drops an overtaken build for a later change), so this returns.
+  published_.wait(lock, [&] { return snapshot_.change >= change && !snapshot_.factoring; });
+  return snapshot_;
+}
+
 std::vector<IterationStats> Session::history() const {
   std::lock_guard lock(mutex_);
   return history_;

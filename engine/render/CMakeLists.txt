@@ -27,4 +27,5 @@ arap_embed_shaders(TARGET arap_render SOURCES
   ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert
   ${PROJECT_SOURCE_DIR}/shaders/ssao.frag
   ${PROJECT_SOURCE_DIR}/shaders/blur.frag
-  ${PROJECT_SOURCE_DIR}/shaders/composite.frag)
+  ${PROJECT_SOURCE_DIR}/shaders/composite.frag
+  ${PROJECT_SOURCE_DIR}/shaders/background.frag)

@@ -34,13 +34,11 @@ struct FrameTargets {
   vk::Extent2D aoExtent;  // half resolution, rounded up
   Image colorMs;          // multisampled scene colour, resolved into colorResolved
   Image depthMs;          // multisampled depth; the SSAO pass reads its sample 0
-  Image colorResolved;    // also the colour attachment of an interactive frame
-  Image depthSingle;      // an interactive frame's depth (one sample, not kept)
+  Image colorResolved;    // the composite's input
   Image aoA;              // SSAO output, then the vertical blur's
   Image aoB;              // horizontal blur's
   bool fresh = true;      // AO images still in the undefined layout
   vk::raii::Framebuffer sceneFramebuffer = nullptr;
-  vk::raii::Framebuffer interactiveFramebuffer = nullptr;
   vk::raii::Framebuffer ssaoFramebuffer = nullptr;   // into aoA
   vk::raii::Framebuffer blurHFramebuffer = nullptr;  // into aoB
   vk::raii::Framebuffer blurVFramebuffer = nullptr;  // into aoA
@@ -66,9 +64,8 @@ struct Renderer::Impl {
   vk::raii::PipelineLayout normalsLayout = nullptr;
   vk::raii::PipelineLayout meshLayout = nullptr;
   vk::raii::PipelineLayout postLayout = nullptr;
-  /// A scene pass and the pipelines drawn in it (pipelines are made for one sample count).
-  struct ScenePass {
-    vk::raii::RenderPass pass = nullptr;
+  /// The pipelines that draw the mesh and its wireframes, made for one render pass.
+  struct MeshPipelines {
     vk::raii::Pipeline mesh = nullptr;        // two-sided, for open surfaces
     vk::raii::Pipeline closedMesh = nullptr;  // back faces culled
     vk::raii::Pipeline inwardMesh = nullptr;  // front faces culled (inward orientation)
@@ -76,10 +73,17 @@ struct Renderer::Impl {
     vk::raii::Pipeline wire = nullptr;        // depth-tested: the visible part
   };
 
-  ScenePass scene;        // options.samples, resolved; depth kept for the SSAO pass
-  ScenePass interactive;  // one sample, straight into colorResolved
+  // A full frame draws the mesh in the scene pass (options.samples, resolved; depth kept for
+  // the SSAO pass) and composites it in the final pass. An interactive frame draws background,
+  // mesh and overlay in the final pass alone, with one sample, straight into the output: the
+  // full-screen composite was as dear as the mesh itself on a CPU rasteriser.
+  vk::raii::RenderPass scenePass = nullptr;
+  MeshPipelines scene;
   vk::raii::RenderPass aoPass = nullptr;
+  /// Colour (the output) and depth (the output target's, cleared, not kept).
   vk::raii::RenderPass finalPass = nullptr;
+  MeshPipelines direct;                     // in finalPass
+  vk::raii::Pipeline background = nullptr;  // in finalPass: an interactive frame's background
   vk::raii::Pipeline normalsPipeline = nullptr;
   vk::raii::Pipeline ssaoPipeline = nullptr;
   vk::raii::Pipeline blurPipeline = nullptr;

@@ -48,16 +48,11 @@ FrameTargets::FrameTargets(const Renderer::Impl& r, vk::Extent2D size)
                           r.options.samples, vk::ImageAspectFlagBits::eDepth}),
       colorResolved(r.context,
                     {size, kSceneColorFormat, Usage::eColorAttachment | Usage::eSampled}),
-      depthSingle(r.context,
-                  {size, kDepthFormat, Usage::eDepthStencilAttachment | Usage::eTransientAttachment,
-                   vk::SampleCountFlagBits::e1, vk::ImageAspectFlagBits::eDepth}),
       aoA(r.context, {aoExtent, kAoFormat, Usage::eColorAttachment | Usage::eSampled}),
       aoB(r.context, {aoExtent, kAoFormat, Usage::eColorAttachment | Usage::eSampled}) {
   const auto& device = r.context.device();
   const std::array sceneViews{colorMs.view(), depthMs.view(), colorResolved.view()};
-  sceneFramebuffer = makeFramebuffer(device, *r.scene.pass, sceneViews, extent);
-  const std::array interactiveViews{colorResolved.view(), depthSingle.view()};
-  interactiveFramebuffer = makeFramebuffer(device, *r.interactive.pass, interactiveViews, extent);
+  sceneFramebuffer = makeFramebuffer(device, *r.scenePass, sceneViews, extent);
   const std::array a{aoA.view()};
   const std::array b{aoB.view()};
   ssaoFramebuffer = makeFramebuffer(device, *r.aoPass, a, aoExtent);
@@ -115,8 +110,12 @@ const PassTimes& Renderer::lastPassTimes() const {
 }
 
 OutputTarget Renderer::createOutputTarget(vk::ImageView view, vk::Extent2D extent) const {
-  const std::array views{view};
-  return {makeFramebuffer(impl_->context.device(), *impl_->finalPass, views, extent), extent};
+  Image depth(impl_->context,
+              {extent, kDepthFormat, Usage::eDepthStencilAttachment | Usage::eTransientAttachment,
+               vk::SampleCountFlagBits::e1, vk::ImageAspectFlagBits::eDepth});
+  const std::array views{view, depth.view()};
+  auto framebuffer = makeFramebuffer(impl_->context.device(), *impl_->finalPass, views, extent);
+  return {std::move(depth), std::move(framebuffer), extent};
 }
 
 void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh,
@@ -182,27 +181,19 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     cmd.setScissor(0, vk::Rect2D({0, 0}, e));
   };
 
-  // Scene: multisampled and resolved, or, for an interactive frame, one sample straight into
-  // the resolved image.
   const bool interactive = settings.interactive;
   const bool ssao = settings.ssao && !interactive;
   r.traced[frameSlot].ssao = ssao;
-  {
-    const Impl::ScenePass& scene = interactive ? r.interactive : r.scene;
-    const std::array<vk::ClearValue, 2> clears{
-        vk::ClearColorValue(std::array{0.0f, 0.0f, 0.0f, 0.0f}),
-        vk::ClearDepthStencilValue(1.0f, 0)};
-    cmd.beginRenderPass(
-        vk::RenderPassBeginInfo(*scene.pass,
-                                interactive ? *t.interactiveFramebuffer : *t.sceneFramebuffer,
-                                {{0, 0}, extent}, clears),
-        vk::SubpassContents::eInline);
-    setViewport(extent);
+  const std::array<vk::ClearValue, 2> clears{
+      vk::ClearColorValue(std::array{0.0f, 0.0f, 0.0f, 0.0f}), vk::ClearDepthStencilValue(1.0f, 0)};
+
+  // The mesh, then the wireframes asked for, with the pipelines of the pass being recorded.
+  const auto drawMesh = [&](const Impl::MeshPipelines& pipelines) {
     shader::MeshPush push{glm::mat4(camera.view()), proj, kWireColor};
     const auto stages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
-    const vk::Pipeline meshPipeline = !m.closed  ? *scene.mesh
-                                      : m.inward ? *scene.inwardMesh
-                                                 : *scene.closedMesh;
+    const vk::Pipeline meshPipeline = !m.closed  ? *pipelines.mesh
+                                      : m.inward ? *pipelines.inwardMesh
+                                                 : *pipelines.closedMesh;
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, meshPipeline);
     cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
     const std::array buffers{m.drawPositions, m.normals.handle(), m.flags.handle()};
@@ -214,7 +205,7 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
       cmd.bindVertexBuffers(0, m.drawPositions, vk::DeviceSize(0));
       cmd.bindIndexBuffer(m.edges.handle(), 0, vk::IndexType::eUint32);
       push.wireColor = kPoseWireColor;
-      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *scene.wire);
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipelines.wire);
       cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
       cmd.drawIndexed(2 * m.edgeCount, 1, 0, 0, 0);
     }
@@ -222,17 +213,15 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
       cmd.bindVertexBuffers(0, m.restPositions.handle(), vk::DeviceSize(0));
       cmd.bindIndexBuffer(m.edges.handle(), 0, vk::IndexType::eUint32);
       push.wireColor = kWireHiddenColor;
-      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *scene.wireHidden);
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipelines.wireHidden);
       cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
       cmd.drawIndexed(2 * m.edgeCount, 1, 0, 0, 0);
       push.wireColor = kWireColor;
-      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *scene.wire);
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipelines.wire);
       cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
       cmd.drawIndexed(2 * m.edgeCount, 1, 0, 0, 0);
     }
-    cmd.endRenderPass();
-  }
-  timer.write(cmd, 2);
+  };
 
   const double aoRadius =
       settings.aoRadius > 0 ? settings.aoRadius : 0.08 * glm::length(camera.eye - camera.target);
@@ -243,10 +232,40 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
   post.backgroundTop = kBackgroundTop;
   post.backgroundBottom = kBackgroundBottom;
   post.mode = glm::uvec4(0);
+
+  if (interactive) {
+    // One pass into the output: background, mesh (the "scene" timing), then the overlay (the
+    // "composite" one).
+    cmd.beginRenderPass(
+        vk::RenderPassBeginInfo(*r.finalPass, output.framebuffer(), {{0, 0}, extent}, clears),
+        vk::SubpassContents::eInline);
+    setViewport(extent);
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *r.background);
+    cmd.pushConstants<shader::PostPush>(*r.postLayout, vk::ShaderStageFlagBits::eFragment, 0, post);
+    cmd.draw(3, 1, 0, 0);
+    drawMesh(r.direct);
+    timer.write(cmd, 2);
+    timer.write(cmd, 3);
+    timer.write(cmd, 4);
+    if (overlay) overlay(cmd);
+    cmd.endRenderPass();
+    timer.write(cmd, 5);
+    return;
+  }
+
+  // Scene: multisampled and resolved.
+  cmd.beginRenderPass(
+      vk::RenderPassBeginInfo(*r.scenePass, *t.sceneFramebuffer, {{0, 0}, extent}, clears),
+      vk::SubpassContents::eInline);
+  setViewport(extent);
+  drawMesh(r.scene);
+  cmd.endRenderPass();
+  timer.write(cmd, 2);
+
   const auto fullscreen = [&](vk::RenderPass pass, vk::Framebuffer framebuffer, vk::Extent2D e,
                               vk::Pipeline pipeline, const vk::raii::DescriptorSet& set,
                               const OverlayRecorder* extra) {
-    cmd.beginRenderPass(vk::RenderPassBeginInfo(pass, framebuffer, {{0, 0}, e}, {}),
+    cmd.beginRenderPass(vk::RenderPassBeginInfo(pass, framebuffer, {{0, 0}, e}, clears),
                         vk::SubpassContents::eInline);
     setViewport(e);
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, pipeline);

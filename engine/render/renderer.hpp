@@ -6,6 +6,8 @@
 //   3. SSAO at half resolution, then a two-pass depth-aware blur;
 //   4. final: background, colour × AO, then the caller's overlay (Dear ImGui) in the same
 //      classic VkRenderPass, into any image of the output format (offscreen or swapchain).
+// An interactive frame (FrameSettings::interactive) is the normals and the final pass alone:
+// background, mesh and wireframes with one sample, then the overlay.
 // The internal attachments follow the output's size; the output target is created apart from
 // the passes so that the editor can point the final pass at each swapchain image.
 #include <cstdint>
@@ -16,6 +18,7 @@
 
 #include "engine/gpu/context.hpp"
 #include "engine/render/camera.hpp"
+#include "engine/render/image.hpp"
 
 namespace engine::render {
 
@@ -57,20 +60,23 @@ struct FrameSettings {
   bool showWire = false;
   /// Debugging: show the blurred ambient occlusion term alone, in grey.
   bool showAoOnly = false;
-  /// A cheaper frame for while the mesh or the view moves: one sample instead of the MSAA
-  /// scene pass, and no SSAO. The caller goes back to full frames once the mesh is at rest.
+  /// A cheaper frame for while the mesh or the view moves: one pass straight into the output,
+  /// one sample instead of the MSAA scene pass, and no SSAO. The caller goes back to full frames
+  /// once the mesh is at rest.
   bool interactive = false;
 };
 
-/// A framebuffer over one image view of the output format, for the final pass.
+/// A framebuffer of the final pass over one image view of the output format and a depth image
+/// of its own (an interactive frame draws the mesh in the final pass).
 class OutputTarget {
  public:
-  OutputTarget(vk::raii::Framebuffer framebuffer, vk::Extent2D extent)
-      : framebuffer_(std::move(framebuffer)), extent_(extent) {}
+  OutputTarget(Image depth, vk::raii::Framebuffer framebuffer, vk::Extent2D extent)
+      : depth_(std::move(depth)), framebuffer_(std::move(framebuffer)), extent_(extent) {}
   vk::Framebuffer framebuffer() const { return *framebuffer_; }
   vk::Extent2D extent() const { return extent_; }
 
  private:
+  Image depth_;  // outlives the framebuffer that names it
   vk::raii::Framebuffer framebuffer_;
   vk::Extent2D extent_;
 };
@@ -87,11 +93,11 @@ class Renderer {
   const gpu::Context& context() const;
   const RendererOptions& options() const;
 
-  /// The final pass: one colour attachment of outputFormat (load: don't care, final layout:
-  /// outputLayout), one subpass. Hand it to ImGui_ImplVulkan_Init.
+  /// The final pass: a colour attachment of outputFormat (load: don't care, final layout:
+  /// outputLayout) and a depth attachment, one subpass. Hand it to ImGui_ImplVulkan_Init.
   vk::RenderPass finalRenderPass() const;
   /// A framebuffer of the final pass over `view` (an image of outputFormat, colour-attachment
-  /// usage).
+  /// usage) and a depth image of `extent` made here.
   OutputTarget createOutputTarget(vk::ImageView view, vk::Extent2D extent) const;
 
   /// Records one frame into `cmd` (outside any render pass): normals, scene, SSAO, blur and the

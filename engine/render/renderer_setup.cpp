@@ -39,6 +39,9 @@ const std::uint32_t kBlurFrag[] = {
 const std::uint32_t kCompositeFrag[] = {
 #include "shaders/composite.frag.inc"
 };
+const std::uint32_t kBackgroundFrag[] = {
+#include "shaders/background.frag.inc"
+};
 
 vk::raii::ShaderModule makeModule(const vk::raii::Device& device,
                                   std::span<const std::uint32_t> code) {
@@ -80,8 +83,8 @@ vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device,
   return {device, info};
 }
 
-// Scene pass with `samples` > 1: 0 multisampled colour, 1 multisampled depth (kept for the SSAO
-// pass), 2 resolved colour. With one sample (interactive frames): 0 colour, 1 depth (not kept).
+// Scene pass (samples > 1): 0 multisampled colour, 1 multisampled depth (kept for the SSAO
+// pass), 2 resolved colour.
 vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
                                    vk::SampleCountFlagBits samples) {
   using L = vk::ImageLayout;
@@ -92,21 +95,17 @@ vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
     return vk::AttachmentDescription({}, format, count, load, store, Load::eDontCare,
                                      Store::eDontCare, L::eUndefined, finalLayout);
   };
-  const bool single = samples == vk::SampleCountFlagBits::e1;
-  std::vector<vk::AttachmentDescription> attachments{
-      attachment(kSceneColorFormat, samples, Load::eClear,
-                 single ? Store::eStore : Store::eDontCare,
-                 single ? L::eShaderReadOnlyOptimal : L::eColorAttachmentOptimal),
-      attachment(kDepthFormat, samples, Load::eClear, single ? Store::eDontCare : Store::eStore,
-                 single ? L::eDepthStencilAttachmentOptimal : L::eShaderReadOnlyOptimal)};
-  if (!single)
-    attachments.push_back(attachment(kSceneColorFormat, vk::SampleCountFlagBits::e1,
-                                     Load::eDontCare, Store::eStore, L::eShaderReadOnlyOptimal));
+  const std::array attachments{
+      attachment(kSceneColorFormat, samples, Load::eClear, Store::eDontCare,
+                 L::eColorAttachmentOptimal),
+      attachment(kDepthFormat, samples, Load::eClear, Store::eStore, L::eShaderReadOnlyOptimal),
+      attachment(kSceneColorFormat, vk::SampleCountFlagBits::e1, Load::eDontCare, Store::eStore,
+                 L::eShaderReadOnlyOptimal)};
   const vk::AttachmentReference colorRef(0, L::eColorAttachmentOptimal);
   const vk::AttachmentReference depthRef(1, L::eDepthStencilAttachmentOptimal);
   const vk::AttachmentReference resolveRef(2, L::eColorAttachmentOptimal);
-  vk::SubpassDescription subpass({}, vk::PipelineBindPoint::eGraphics, {}, colorRef, {}, &depthRef);
-  if (!single) subpass.setPResolveAttachments(&resolveRef);
+  vk::SubpassDescription subpass({}, vk::PipelineBindPoint::eGraphics, {}, colorRef, resolveRef,
+                                 &depthRef);
   using S = vk::PipelineStageFlagBits;
   using A = vk::AccessFlagBits;
   const vk::PipelineStageFlags writeStages =
@@ -122,29 +121,59 @@ vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
   return {device, vk::RenderPassCreateInfo({}, attachments, subpass, dependencies)};
 }
 
-// One colour attachment, left in `finalLayout`; the AO passes and the final pass.
-vk::raii::RenderPass makeSinglePass(const vk::raii::Device& device, vk::Format format,
-                                    vk::ImageLayout finalLayout, bool toTransfer) {
+// The final pass: 0 the output (left in `finalLayout`, then read back or presented), 1 depth
+// (cleared, not kept; only an interactive frame tests against it).
+vk::raii::RenderPass makeFinalPass(const vk::raii::Device& device, vk::Format format,
+                                   vk::ImageLayout finalLayout) {
+  using L = vk::ImageLayout;
+  using S = vk::PipelineStageFlagBits;
+  using A = vk::AccessFlagBits;
+  using Load = vk::AttachmentLoadOp;
+  using Store = vk::AttachmentStoreOp;
+  const std::array attachments{
+      vk::AttachmentDescription({}, format, vk::SampleCountFlagBits::e1, Load::eDontCare,
+                                Store::eStore, Load::eDontCare, Store::eDontCare, L::eUndefined,
+                                finalLayout),
+      vk::AttachmentDescription({}, kDepthFormat, vk::SampleCountFlagBits::e1, Load::eClear,
+                                Store::eDontCare, Load::eDontCare, Store::eDontCare, L::eUndefined,
+                                L::eDepthStencilAttachmentOptimal)};
+  const vk::AttachmentReference color(0, L::eColorAttachmentOptimal);
+  const vk::AttachmentReference depth(1, L::eDepthStencilAttachmentOptimal);
+  const vk::SubpassDescription subpass({}, vk::PipelineBindPoint::eGraphics, {}, color, {}, &depth);
+  const vk::PipelineStageFlags tests = S::eEarlyFragmentTests | S::eLateFragmentTests;
+  const std::array dependencies{
+      // Inputs written by earlier passes; earlier reads of (or copies from) the output; the
+      // last frame's depth tests on the same depth image.
+      vk::SubpassDependency(VK_SUBPASS_EXTERNAL, 0,
+                            S::eColorAttachmentOutput | S::eFragmentShader | S::eTransfer | tests,
+                            S::eColorAttachmentOutput | S::eFragmentShader | tests,
+                            A::eColorAttachmentWrite | A::eDepthStencilAttachmentWrite,
+                            A::eColorAttachmentWrite | A::eShaderRead |
+                                A::eDepthStencilAttachmentRead | A::eDepthStencilAttachmentWrite),
+      vk::SubpassDependency(0, VK_SUBPASS_EXTERNAL, S::eColorAttachmentOutput, S::eTransfer,
+                            A::eColorAttachmentWrite, A::eTransferRead),
+  };
+  return {device, vk::RenderPassCreateInfo({}, attachments, subpass, dependencies)};
+}
+
+// The AO passes: one colour attachment, left for the next pass to read.
+vk::raii::RenderPass makeAoPass(const vk::raii::Device& device) {
   using L = vk::ImageLayout;
   using S = vk::PipelineStageFlagBits;
   using A = vk::AccessFlagBits;
   const vk::AttachmentDescription attachment(
-      {}, format, vk::SampleCountFlagBits::e1, vk::AttachmentLoadOp::eDontCare,
+      {}, kAoFormat, vk::SampleCountFlagBits::e1, vk::AttachmentLoadOp::eDontCare,
       vk::AttachmentStoreOp::eStore, vk::AttachmentLoadOp::eDontCare,
-      vk::AttachmentStoreOp::eDontCare, L::eUndefined, finalLayout);
+      vk::AttachmentStoreOp::eDontCare, L::eUndefined, L::eShaderReadOnlyOptimal);
   const vk::AttachmentReference color(0, L::eColorAttachmentOptimal);
   const vk::SubpassDescription subpass({}, vk::PipelineBindPoint::eGraphics, {}, color);
   const std::array dependencies{
-      // Inputs written by earlier passes; earlier reads of (or copies from) the attachment.
-      vk::SubpassDependency(VK_SUBPASS_EXTERNAL, 0,
-                            S::eColorAttachmentOutput | S::eFragmentShader | S::eTransfer,
+      // Inputs written by earlier passes; earlier reads of the attachment.
+      vk::SubpassDependency(VK_SUBPASS_EXTERNAL, 0, S::eColorAttachmentOutput | S::eFragmentShader,
                             S::eColorAttachmentOutput | S::eFragmentShader,
                             A::eColorAttachmentWrite, A::eColorAttachmentWrite | A::eShaderRead),
-      toTransfer
-          ? vk::SubpassDependency(0, VK_SUBPASS_EXTERNAL, S::eColorAttachmentOutput, S::eTransfer,
-                                  A::eColorAttachmentWrite, A::eTransferRead)
-          : vk::SubpassDependency(0, VK_SUBPASS_EXTERNAL, S::eColorAttachmentOutput,
-                                  S::eFragmentShader, A::eColorAttachmentWrite, A::eShaderRead),
+      vk::SubpassDependency(0, VK_SUBPASS_EXTERNAL, S::eColorAttachmentOutput, S::eFragmentShader,
+                            A::eColorAttachmentWrite, A::eShaderRead),
   };
   return {device, vk::RenderPassCreateInfo({}, attachment, subpass, dependencies)};
 }
@@ -204,11 +233,23 @@ vk::PipelineColorBlendAttachmentState opaque() {
   return vk::PipelineColorBlendAttachmentState().setColorWriteMask(kRgba);
 }
 
-/// The scene pass for `samples` and the mesh and wireframe pipelines drawn in it.
-Renderer::Impl::ScenePass makeScene(const vk::raii::Device& device, vk::SampleCountFlagBits samples,
-                                    vk::PipelineLayout layout) {
-  Renderer::Impl::ScenePass s;
-  s.pass = makeScenePass(device, samples);
+/// Bool specialization constant kSpecEncodeSrgb; `value` must outlive the pipeline's creation.
+vk::SpecializationInfo encodeSrgbConstant(const vk::Bool32& value,
+                                          vk::SpecializationMapEntry& entry) {
+  entry = vk::SpecializationMapEntry(shader::kSpecEncodeSrgb, 0, sizeof(vk::Bool32));
+  return vk::SpecializationInfo(1, &entry, sizeof(vk::Bool32), &value);
+}
+
+/// The mesh and wireframe pipelines for `pass` (with `samples`); `encodeSrgb`: the colour
+/// attachment is UNORM and the shaders encode.
+Renderer::Impl::MeshPipelines makeMeshPipelines(const vk::raii::Device& device,
+                                                vk::SampleCountFlagBits samples,
+                                                vk::PipelineLayout layout, vk::RenderPass pass,
+                                                bool encodeSrgb) {
+  Renderer::Impl::MeshPipelines s;
+  const vk::Bool32 encode = encodeSrgb;
+  vk::SpecializationMapEntry entry;
+  const vk::SpecializationInfo specialization = encodeSrgbConstant(encode, entry);
   // Positions, normals (#V × 3 float each) and flags (#V uint32), each in its own buffer.
   const std::array meshBindings{vk::VertexInputBindingDescription(0, 3 * sizeof(float)),
                                 vk::VertexInputBindingDescription(1, 3 * sizeof(float)),
@@ -226,8 +267,9 @@ Renderer::Impl::ScenePass makeScene(const vk::raii::Device& device, vk::SampleCo
                         .depthTest = true,
                         .depthWrite = true,
                         .blends = meshBlends,
+                        .fragSpecialization = &specialization,
                         .layout = layout,
-                        .renderPass = *s.pass};
+                        .renderPass = pass};
   s.mesh = makeGraphics(device, meshDesc);
   // Culling halves the triangles a CPU rasteriser sets up, its main cost on closed meshes.
   meshDesc.cull = vk::CullModeFlagBits::eBack;
@@ -252,8 +294,9 @@ Renderer::Impl::ScenePass makeScene(const vk::raii::Device& device, vk::SampleCo
                     .depthTest = false,
                     .depthWrite = false,
                     .blends = wireBlends,
+                    .fragSpecialization = &specialization,
                     .layout = layout,
-                    .renderPass = *s.pass};
+                    .renderPass = pass};
   s.wireHidden = makeGraphics(device, wire);
   wire.depthTest = true;
   s.wire = makeGraphics(device, wire);
@@ -293,10 +336,12 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
   postLayout =
       makePipelineLayout(device, &postSetLayout, Stage::eFragment, sizeof(shader::PostPush));
 
-  scene = makeScene(device, options.samples, *meshLayout);
-  interactive = makeScene(device, vk::SampleCountFlagBits::e1, *meshLayout);
-  aoPass = makeSinglePass(device, kAoFormat, vk::ImageLayout::eShaderReadOnlyOptimal, false);
-  finalPass = makeSinglePass(device, options.outputFormat, options.outputLayout, true);
+  scenePass = makeScenePass(device, options.samples);
+  scene = makeMeshPipelines(device, options.samples, *meshLayout, *scenePass, false);
+  aoPass = makeAoPass(device);
+  finalPass = makeFinalPass(device, options.outputFormat, options.outputLayout);
+  direct =
+      makeMeshPipelines(device, vk::SampleCountFlagBits::e1, *meshLayout, *finalPass, encodeSrgb);
 
   {
     const auto module = makeModule(device, kNormalsComp);
@@ -322,7 +367,7 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
     const std::array<vk::Bool32, 3> values{encodeSrgb, kind != Composite::Plain,
                                            kind == Composite::AoOnly};
     const std::array entries{
-        vk::SpecializationMapEntry(shader::kCompositeEncodeSrgb, 0, sizeof(vk::Bool32)),
+        vk::SpecializationMapEntry(shader::kSpecEncodeSrgb, 0, sizeof(vk::Bool32)),
         vk::SpecializationMapEntry(shader::kCompositeAo, sizeof(vk::Bool32), sizeof(vk::Bool32)),
         vk::SpecializationMapEntry(shader::kCompositeAoOnly, 2 * sizeof(vk::Bool32),
                                    sizeof(vk::Bool32))};
@@ -332,6 +377,14 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
                                     .setPData(values.data());
     post.fragSpecialization = &specialization;
     composite[kind] = makeGraphics(device, post);
+  }
+  {
+    const vk::Bool32 encode = encodeSrgb;
+    vk::SpecializationMapEntry entry;
+    const vk::SpecializationInfo specialization = encodeSrgbConstant(encode, entry);
+    post.frag = kBackgroundFrag;
+    post.fragSpecialization = &specialization;
+    background = makeGraphics(device, post);
   }
 
   timers.reserve(options.framesInFlight);

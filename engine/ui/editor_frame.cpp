@@ -147,14 +147,17 @@ bool EditorApp::frame() {
     prev.compositeMs = times->composite;
   }
 
-  glfwPollEvents();
-  if (script_) {
-    while (nextEvent_ < script_->events.size() && script_->events[nextEvent_].frame <= frame_)
-      dispatch(script_->events[nextEvent_++]);
+  {
+    arap::trace::Scope scope("events", "frame");
+    glfwPollEvents();
+    if (script_)
+      while (nextEvent_ < script_->events.size() && script_->events[nextEvent_].frame <= frame_)
+        dispatch(script_->events[nextEvent_++]);
+  }
+  {
+    arap::trace::Scope scope("poll solver", "frame");
     // Deterministic replay: a pending factorisation is installed before this frame solves.
-    session_.solver().poll(true);
-  } else {
-    session_.solver().poll(false);
+    session_.solver().poll(script_.has_value());
   }
   if (quit_) return false;
 

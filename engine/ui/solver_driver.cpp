@@ -1,7 +1,6 @@
 #include "engine/ui/solver_driver.hpp"
 
 #include <algorithm>
-#include <chrono>
 
 namespace engine::ui {
 
@@ -19,12 +18,16 @@ SolverDriver::~SolverDriver() = default;
 void SolverDriver::setConstraints(const arap::Constraints& constraints) {
   wanted_ = constraints;
   auto mask = constraints.constrainedMask(model_.rest.vertexCount());
-  if (mask != wantedMask_) maskChanging_ = true;
+  const bool newSet = mask != wantedMask_;
   wantedMask_ = std::move(mask);
   anyConstraint_ = std::any_of(wantedMask_.begin(), wantedMask_.end(), [](auto m) { return m; });
   // With nothing constrained the session refuses the system and stops iterating; status()
   // reports the editor's starting state instead of that refusal.
-  constraintsChange_ = session_->setConstraints(constraints);
+  const std::uint64_t change = session_->setConstraints(constraints);
+  if (newSet) {
+    maskChanging_ = true;
+    maskChange_ = change;
+  }
 }
 
 void SolverDriver::restorePose(const arap::Positions& pose) {
@@ -39,13 +42,11 @@ void SolverDriver::resetPose() {
 }
 
 void SolverDriver::poll(bool wait) {
-  auto ready = [&](const arap::SessionSnapshot& s) {
-    return s.change >= std::max(constraintsChange_, poseChange_) && !s.factoring;
-  };
-  arap::SessionSnapshot s = session_->latest();
-  while (wait && !ready(s)) s = session_->wait(std::chrono::milliseconds(5));
-  snapshot_ = std::move(s);
-  if (snapshot_.change >= constraintsChange_) maskChanging_ = false;
+  // New targets alone are not waited for: a replayed drag shows what the worker has, as a
+  // live one does, instead of waiting for an iteration on each frame's targets.
+  snapshot_ =
+      wait ? session_->waitUntilTaken(std::max(maskChange_, poseChange_)) : session_->latest();
+  if (snapshot_.change >= maskChange_) maskChanging_ = false;
   // A snapshot from before our last pose change would show the old pose for a frame.
   if (snapshot_.change >= poseChange_) pose_ = snapshot_.positions;
 }

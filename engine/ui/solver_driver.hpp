@@ -41,8 +41,9 @@ class SolverDriver {
   void restorePose(const arap::Positions& pose);
   void resetPose();
   /// Takes in the session's latest snapshot. With `wait` (scripted replays), first waits until
-  /// the session has taken in every change and has a factor for the current constraints —
-  /// never for iterations.
+  /// the session has taken in the last change of the constrained set and of the pose, and has
+  /// a factor for the current constraints: one iteration after such a change, never for new
+  /// targets alone (a drag).
   void poll(bool wait);
   /// A frame's update: poll(false), then what the worker did since the last update.
   StepStats update();
@@ -82,11 +83,11 @@ class SolverDriver {
   std::vector<std::uint8_t> wantedMask_;
   arap::Constraints wanted_;
   bool anyConstraint_ = false;
-  bool maskChanging_ = false;            // a new constrained set the session has not taken in yet
-  std::uint64_t constraintsChange_ = 0;  // the session's number of our last setConstraints
-  std::uint64_t poseChange_ = 0;         // ... of our last restorePose or resetPose
-  std::uint64_t lastVersion_ = 0;        // snapshot version of the last update()
-  bool fallbackSaid_ = false;            // an update() has returned the fallback's notice
+  bool maskChanging_ = false;      // a new constrained set the session has not taken in yet
+  std::uint64_t maskChange_ = 0;   // the session's number of our last change of the constrained set
+  std::uint64_t poseChange_ = 0;   // ... of our last restorePose or resetPose
+  std::uint64_t lastVersion_ = 0;  // snapshot version of the last update()
+  bool fallbackSaid_ = false;      // an update() has returned the fallback's notice
 };
 
 }  // namespace engine::ui

@@ -198,6 +198,36 @@ TEST(Session, IterationLimitStopsTheWorker) {
   EXPECT_EQ(session.history().size(), 9u);
 }
 
+// waitUntilTaken returns once a change has been acted on, while the worker goes on iterating
+// (wait() would block until convergence, here never), and once a new constrained set is built.
+TEST(Session, WaitUntilTakenReturnsWhileTheWorkerIterates) {
+  Fixture f;
+  arap::SessionOptions options;
+  options.deformer.tolerance = 0;  // never converged: busy until the limit
+  options.maxIterations = 1000000;
+  arap::Session session(f.model, *f.sessionStep, options);
+  const std::uint64_t first = session.setConstraints(f.bend.constraints);
+  const auto built = session.waitUntilTaken(first);
+  EXPECT_GE(built.change, first);
+  EXPECT_FALSE(built.factoring);
+  ASSERT_TRUE(built.system);
+  EXPECT_GE(built.iterations, 1);
+  EXPECT_FALSE(built.idle);
+  auto moved = f.bend.constraints;
+  moved.handles[0].transform.translate *= 0.5;
+  const std::uint64_t second = session.setConstraints(moved);
+  EXPECT_GT(second, first);
+  const auto retargeted = session.waitUntilTaken(second);
+  EXPECT_GE(retargeted.change, second);
+  EXPECT_FALSE(retargeted.idle);
+  EXPECT_LT(retargeted.iterations, 1000000);
+  // A handle vertex is at its new target in the published pose.
+  const std::uint32_t v = moved.handles[0].vertices[0];
+  arap::Positions targets = f.model.rest.positions;
+  moved.applyTargets(f.model.rest.positions, targets);
+  EXPECT_LT((retargeted.positions->row(v) - targets.row(v)).norm(), 1e-12);
+}
+
 TEST(Session, LatestNeverWaitsForTheWorker) {
   Fixture f;
   arap::Session session(f.model, *f.sessionStep);

@@ -192,6 +192,39 @@ TEST_F(RenderTest, InteractiveFrameLooksLikeTheFullOne) {
   EXPECT_GT(diff.mean, 0.0);  // but they do: no MSAA
 }
 
+// An interactive frame draws straight into the output; into a UNORM output (some swapchains)
+// its shaders encode sRGB themselves, so both outputs show the same picture, full frames and
+// interactive ones alike.
+TEST_F(RenderTest, UnormAndSrgbOutputsShowTheSamePicture) {
+  ARAP_REQUIRE_SHARED();
+  auto read = arap::readMesh(test::sharedDir() / "meshes" / "armadillo_1k.obj");
+  ASSERT_TRUE(read.ok());
+  const Deformed d{*read, read->positions, std::vector<VertexFlag>(read->vertexCount())};
+  for (const bool interactive : {false, true}) {
+    std::vector<RgbaImage> images;
+    for (const vk::Format format : {vk::Format::eR8G8B8A8Srgb, vk::Format::eR8G8B8A8Unorm}) {
+      RendererOptions options;
+      options.outputFormat = format;
+      Renderer renderer(*context_, options);
+      RenderMesh mesh(renderer, d.rest);
+      mesh.setPositions(d.pose);
+      mesh.setFlags(d.flags);
+      OffscreenTarget target(renderer, kGoldenWidth, kGoldenHeight);
+      FrameSettings settings = homeSettings(d, kGoldenWidth, kGoldenHeight);
+      settings.interactive = interactive;
+      images.push_back(renderToImage(renderer, mesh, settings, target));
+    }
+    const test::ImageDifference diff = test::compareImages(images[0], images[1]);
+    ASSERT_TRUE(diff.sameSize);
+    EXPECT_LT(diff.mean, 0.5) << "interactive " << interactive;
+    // The mesh is lighter than the background's darkest corner in both: neither is left linear.
+    const auto& pixels = images[1].pixels;
+    const std::size_t centre =
+        (std::size_t(kGoldenHeight / 2) * kGoldenWidth + kGoldenWidth / 2) * 4;
+    EXPECT_GT(int(pixels[centre]), 100) << "interactive " << interactive;
+  }
+}
+
 TEST(Png, RoundTrip) {
   test::TempDir dir;
   RgbaImage image{3, 2, {}};

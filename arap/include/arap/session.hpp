@@ -88,6 +88,11 @@ class Session {
   /// Waits until the worker is idle (converged, at its iteration limit, or refused) having
   /// taken in every change made so far, or until `timeout` passes; returns the latest snapshot.
   SessionSnapshot wait(std::optional<std::chrono::milliseconds> timeout = std::nullopt) const;
+  /// Waits until the worker has published a snapshot that took in change `change` (a number
+  /// setConstraints, setPose, resetPose or setOptions returned) and is not building a system,
+  /// however busy it stays after that; returns that snapshot. For a caller that must see each
+  /// change acted on (the editor's replays), without waiting for convergence as wait() does.
+  SessionSnapshot waitUntilTaken(std::uint64_t change) const;
   /// Every iteration's figures since the last change (for reports).
   std::vector<IterationStats> history() const;
   /// The number of systems the worker has built and installed (not counting those handed in,
