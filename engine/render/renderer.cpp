@@ -234,8 +234,9 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
   post.mode = glm::uvec4(0);
 
   if (interactive) {
-    // One pass into the output: background, mesh (the "scene" timing), then the overlay (the
-    // "composite" one).
+    // One pass into the output: background, mesh and the overlay. Its timestamps come after
+    // the pass: inside one, a binning rasteriser (lavapipe's) may take them at any point of
+    // its work, and a pass of its own for the overlay cost lavapipe more than the overlay.
     cmd.beginRenderPass(
         vk::RenderPassBeginInfo(*r.finalPass, output.framebuffer(), {{0, 0}, extent}, clears),
         vk::SubpassContents::eInline);
@@ -244,12 +245,9 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     cmd.pushConstants<shader::PostPush>(*r.postLayout, vk::ShaderStageFlagBits::eFragment, 0, post);
     cmd.draw(3, 1, 0, 0);
     drawMesh(r.direct);
-    timer.write(cmd, 2);
-    timer.write(cmd, 3);
-    timer.write(cmd, 4);
     if (overlay) overlay(cmd);
     cmd.endRenderPass();
-    timer.write(cmd, 5);
+    for (std::uint32_t slot = 2; slot < kTimestampCount; ++slot) timer.write(cmd, slot);
     return;
   }
 

@@ -27,10 +27,10 @@ class RenderMesh;
 /// GPU time of each pass of one frame, milliseconds.
 struct PassTimes {
   double normals = 0;
-  double scene = 0;
+  double scene = 0;  // in an interactive frame its one pass: background, mesh and overlay
   double ssao = 0;
   double blur = 0;
-  double composite = 0;  // including the caller's overlay
+  double composite = 0;  // including the caller's overlay; 0 in an interactive frame
   double total() const { return normals + scene + ssao + blur + composite; }
 };
 
