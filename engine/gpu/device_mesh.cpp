@@ -50,7 +50,8 @@ struct DeviceMesh::Impl {
                        Usage::eStorageBuffer | Usage::eUniformTexelBuffer)),
         // Written by the CPU at every publish: host-visible memory, read by the vertex stage.
         positions(c, std::max<vk::DeviceSize>(12 * vk::DeviceSize(vertexCount), 16),
-                  Usage::eVertexBuffer | Usage::eStorageBuffer, MemoryIntent::Upload),
+                  Usage::eVertexBuffer | Usage::eStorageBuffer | Usage::eUniformTexelBuffer,
+                  MemoryIntent::Upload),
         normals(c, std::max<vk::DeviceSize>(12 * vk::DeviceSize(vertexCount), 16),
                 Usage::eVertexBuffer | Usage::eStorageBuffer, MemoryIntent::DeviceLocal) {
     assert(topology.faceOffsets.size() == vertexCount + 1);

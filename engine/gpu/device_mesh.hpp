@@ -38,7 +38,7 @@ class DeviceMesh {
   /// running (wait for the frame's fence first).
   void publish(const arap::Positions& positions);
 
-  /// #V × 3 floats, relative to origin(); vertex-buffer and storage usage.
+  /// #V × 3 floats, relative to origin(); vertex-buffer, storage and uniform-texel usage.
   const Buffer& positions() const;
   /// #V × 3 floats of unit normals; vertex-buffer and storage usage (the renderer writes them).
   const Buffer& normals() const;

@@ -20,6 +20,7 @@ target_compile_definitions(arap_render PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
 target_precompile_headers(arap_render PRIVATE <vulkan/vulkan_raii.hpp>)
 arap_embed_shaders(TARGET arap_render SOURCES
   ${PROJECT_SOURCE_DIR}/shaders/normals.comp
+  ${PROJECT_SOURCE_DIR}/shaders/normals_texel.comp
   ${PROJECT_SOURCE_DIR}/shaders/mesh.vert
   ${PROJECT_SOURCE_DIR}/shaders/mesh.frag
   ${PROJECT_SOURCE_DIR}/shaders/wire.vert

@@ -59,9 +59,7 @@ struct Renderer::Impl {
 
   vk::raii::Sampler sampler = nullptr;        // nearest, clamped: for texelFetch
   vk::raii::Sampler linearSampler = nullptr;  // the composite's AO upsampling
-  vk::raii::DescriptorSetLayout normalsSetLayout = nullptr;
   vk::raii::DescriptorSetLayout postSetLayout = nullptr;
-  vk::raii::PipelineLayout normalsLayout = nullptr;
   vk::raii::PipelineLayout meshLayout = nullptr;
   vk::raii::PipelineLayout postLayout = nullptr;
   /// The pipelines that draw the mesh and its wireframes, made for one render pass.
@@ -84,7 +82,16 @@ struct Renderer::Impl {
   vk::raii::RenderPass finalPass = nullptr;
   MeshPipelines direct;                     // in finalPass
   vk::raii::Pipeline background = nullptr;  // in finalPass: an interactive frame's background
-  vk::raii::Pipeline normalsPipeline = nullptr;
+  /// The normals pass reads its inputs from storage buffers (normals.comp, any mesh) or from
+  /// uniform texel buffers (normals_texel.comp, faster on lavapipe) where the mesh's arrays fit
+  /// the device's texel views; RenderMesh picks.
+  struct NormalsPass {
+    vk::raii::DescriptorSetLayout setLayout = nullptr;
+    vk::raii::PipelineLayout layout = nullptr;
+    vk::raii::Pipeline pipeline = nullptr;
+  };
+  NormalsPass storageNormals;
+  NormalsPass texelNormals;
   vk::raii::Pipeline ssaoPipeline = nullptr;
   vk::raii::Pipeline blurPipeline = nullptr;
   /// Composite pipelines, specialised (render_shared.h) so that no pixel pays for a switch.
@@ -111,6 +118,9 @@ struct RenderMesh::Impl {
 
   /// The normals shader's descriptor set reading `positions` (made once per buffer).
   vk::DescriptorSet normalsSet(vk::Buffer positions);
+  const Renderer::Impl::NormalsPass& normalsPass() const {
+    return texelNormals ? renderer.texelNormals : renderer.storageNormals;
+  }
 
   const gpu::Context& context;
   const Renderer::Impl& renderer;
@@ -132,9 +142,20 @@ struct RenderMesh::Impl {
   gpu::Buffer edges;             // #E × 2 uint32, both wireframes' index buffer
   vk::Buffer drawPositions;      // the buffer drawn: the mesh's positions, or the caller's
 
-  // The sets are freed before their pool.
+  // The normals pass reads texel views of the mesh's arrays (Renderer::Impl::NormalsPass).
+  bool texelNormals = false;
+  vk::raii::BufferView trianglesView = nullptr;
+  vk::raii::BufferView faceOffsetsView = nullptr;
+  vk::raii::BufferView faceIdsView = nullptr;
+
+  // The sets are freed before their pool; a source's view outlives its set.
   vk::raii::DescriptorPool pool = nullptr;
-  std::vector<std::pair<vk::Buffer, vk::raii::DescriptorSet>> sets;
+  struct PositionsSource {
+    vk::Buffer buffer;
+    vk::raii::BufferView view = nullptr;  // texel path only
+    vk::raii::DescriptorSet set = nullptr;
+  };
+  std::vector<PositionsSource> sets;
 };
 
 }  // namespace engine::render

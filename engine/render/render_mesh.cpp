@@ -101,33 +101,63 @@ RenderMesh::Impl::Impl(const Renderer& r, const arap::Mesh& rest, gpu::DeviceMes
   edgeCount = std::uint32_t(keys.size());
   edges = makeFilled(context, pairs, BufferUsage::eIndexBuffer, gpu::MemoryIntent::DeviceLocal);
 
-  const vk::DescriptorPoolSize size(vk::DescriptorType::eStorageBuffer, 5 * kMaxPositionSources);
+  // Texel views where every array of the normals pass fits one.
+  const std::uint64_t texels = std::max<std::uint64_t>(
+      {3 * std::uint64_t(vertexCount), 3 * std::uint64_t(triangleCount), vertexCount + 1});
+  texelNormals =
+      renderer.options.texelNormals && texels <= context.properties().limits.maxTexelBufferElements;
+  const auto& device = context.device();
+  if (texelNormals) {
+    const auto view = [&](const gpu::Buffer& buffer) {
+      return vk::raii::BufferView(
+          device,
+          vk::BufferViewCreateInfo({}, buffer.handle(), vk::Format::eR32Uint, 0, VK_WHOLE_SIZE));
+    };
+    trianglesView = view(triangles);
+    faceOffsetsView = view(mesh.faceOffsets());
+    faceIdsView = view(mesh.faceIds());
+  }
+  const std::array sizes{
+      vk::DescriptorPoolSize(vk::DescriptorType::eStorageBuffer, 5 * kMaxPositionSources),
+      vk::DescriptorPoolSize(vk::DescriptorType::eUniformTexelBuffer, 4 * kMaxPositionSources)};
   pool = vk::raii::DescriptorPool(
-      context.device(),
-      vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
-                                   kMaxPositionSources, size));
+      device, vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
+                                           kMaxPositionSources, sizes));
 }
 
 vk::DescriptorSet RenderMesh::Impl::normalsSet(vk::Buffer source) {
-  for (const auto& [buffer, set] : sets)
-    if (buffer == source) return *set;
+  for (const auto& known : sets)
+    if (known.buffer == source) return *known.set;
   if (sets.size() == kMaxPositionSources) throw std::runtime_error("too many position buffers");
   const auto& device = context.device();
-  const vk::DescriptorSetLayout layout = *renderer.normalsSetLayout;
+  const vk::DescriptorSetLayout layout = *normalsPass().setLayout;
   auto allocated = vk::raii::DescriptorSets(device, vk::DescriptorSetAllocateInfo(*pool, layout));
-  vk::raii::DescriptorSet set = std::move(allocated[0]);
-  const std::array infos{vk::DescriptorBufferInfo(source, 0, 12 * vk::DeviceSize(vertexCount)),
-                         vk::DescriptorBufferInfo(triangles.handle(), 0, VK_WHOLE_SIZE),
-                         vk::DescriptorBufferInfo(mesh.faceOffsets().handle(), 0, VK_WHOLE_SIZE),
-                         vk::DescriptorBufferInfo(mesh.faceIds().handle(), 0, VK_WHOLE_SIZE),
-                         vk::DescriptorBufferInfo(normals.handle(), 0, VK_WHOLE_SIZE)};
-  std::array<vk::WriteDescriptorSet, 5> writes;
-  for (std::uint32_t i = 0; i < 5; ++i)
-    writes[i] =
-        vk::WriteDescriptorSet(*set, i, 0, vk::DescriptorType::eStorageBuffer, {}, infos[i]);
+  PositionsSource added{source, nullptr, std::move(allocated[0])};
+  const vk::DescriptorBufferInfo out(normals.handle(), 0, VK_WHOLE_SIZE);
+  std::vector<vk::WriteDescriptorSet> writes;
+  writes.emplace_back(*added.set, shader::kNormalsOut, 0, vk::DescriptorType::eStorageBuffer,
+                      nullptr, out);
+  const vk::DeviceSize positionBytes = 12 * vk::DeviceSize(vertexCount);
+  std::array<vk::BufferView, 4> views;
+  std::array<vk::DescriptorBufferInfo, 4> infos;
+  if (texelNormals) {
+    added.view = vk::raii::BufferView(
+        device, vk::BufferViewCreateInfo({}, source, vk::Format::eR32Sfloat, 0, positionBytes));
+    views = {*added.view, *trianglesView, *faceOffsetsView, *faceIdsView};
+    for (std::uint32_t i = 0; i < 4; ++i)
+      writes.emplace_back(*added.set, i, 0, 1, vk::DescriptorType::eUniformTexelBuffer, nullptr,
+                          nullptr, &views[i]);
+  } else {
+    infos = {vk::DescriptorBufferInfo(source, 0, positionBytes),
+             vk::DescriptorBufferInfo(triangles.handle(), 0, VK_WHOLE_SIZE),
+             vk::DescriptorBufferInfo(mesh.faceOffsets().handle(), 0, VK_WHOLE_SIZE),
+             vk::DescriptorBufferInfo(mesh.faceIds().handle(), 0, VK_WHOLE_SIZE)};
+    for (std::uint32_t i = 0; i < 4; ++i)
+      writes.emplace_back(*added.set, i, 0, vk::DescriptorType::eStorageBuffer, nullptr, infos[i]);
+  }
   device.updateDescriptorSets(writes, {});
-  const vk::DescriptorSet handle = *set;
-  sets.emplace_back(source, std::move(set));
+  const vk::DescriptorSet handle = *added.set;
+  sets.push_back(std::move(added));
   return handle;
 }
 

@@ -36,8 +36,9 @@ class RenderMesh {
   /// Publishes #V by 3 positions into the device mesh (gpu::DeviceMesh::publish, whose rules
   /// apply: no frame that reads them may be in flight) and draws them.
   void setPositions(const arap::Positions& positions);
-  /// Draws from `buffer` instead (#V × 3 floats, tightly packed, with vertex-buffer and
-  /// storage-buffer usage) without copying. A null handle goes back to the device mesh's.
+  /// Draws from `buffer` instead (#V × 3 floats, tightly packed, with vertex-buffer,
+  /// storage-buffer and uniform-texel-buffer usage) without copying. A null handle goes back
+  /// to the device mesh's.
   void usePositionsBuffer(vk::Buffer buffer);
   /// The device mesh drawn (e.g. for a GPU local step to borrow).
   gpu::DeviceMesh& deviceMesh() const;

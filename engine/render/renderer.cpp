@@ -162,11 +162,12 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
                                    A::eShaderRead | A::eShaderWrite | A::eVertexAttributeRead);
     cmd.pipelineBarrier(S::eComputeShader | S::eTransfer | S::eVertexInput,
                         S::eComputeShader | S::eVertexInput, {}, before, {}, {});
-    cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *r.normalsPipeline);
-    cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *r.normalsLayout, 0,
+    const Impl::NormalsPass& normals = m.normalsPass();
+    cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *normals.pipeline);
+    cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *normals.layout, 0,
                            m.normalsSet(m.drawPositions), {});
     const shader::NormalsPush push{glm::uvec4(m.vertexCount, 0, 0, 0)};
-    cmd.pushConstants<shader::NormalsPush>(*r.normalsLayout, vk::ShaderStageFlagBits::eCompute, 0,
+    cmd.pushConstants<shader::NormalsPush>(*normals.layout, vk::ShaderStageFlagBits::eCompute, 0,
                                            push);
     cmd.dispatch((m.vertexCount + shader::kNormalsGroupSize - 1) / shader::kNormalsGroupSize, 1, 1);
     const vk::MemoryBarrier after(A::eShaderWrite, A::eVertexAttributeRead);

@@ -45,6 +45,9 @@ struct RendererOptions {
   vk::SampleCountFlagBits samples = vk::SampleCountFlagBits::e4;
   /// Frames that may be in flight at once: each has its own timestamp queries.
   std::uint32_t framesInFlight = 2;
+  /// The normals pass reads uniform texel buffers (faster on lavapipe) where the mesh's arrays
+  /// fit the device's texel views, storage buffers otherwise; false: storage buffers always.
+  bool texelNormals = true;
 };
 
 struct FrameSettings {

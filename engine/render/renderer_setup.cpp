@@ -15,6 +15,9 @@ namespace {
 const std::uint32_t kNormalsComp[] = {
 #include "shaders/normals.comp.inc"
 };
+const std::uint32_t kNormalsTexelComp[] = {
+#include "shaders/normals_texel.comp.inc"
+};
 const std::uint32_t kMeshVert[] = {
 #include "shaders/mesh.vert.inc"
 };
@@ -81,6 +84,26 @@ vk::raii::PipelineLayout makePipelineLayout(const vk::raii::Device& device,
   }
   info.setPushConstantRanges(range);
   return {device, info};
+}
+
+// The normals pass: bindings 0-3 the inputs (of `inputs` type), 4 the output (storage).
+Renderer::Impl::NormalsPass makeNormalsPass(const vk::raii::Device& device,
+                                            std::span<const std::uint32_t> code,
+                                            vk::DescriptorType inputs) {
+  using Stage = vk::ShaderStageFlagBits;
+  std::vector<vk::DescriptorSetLayoutBinding> bindings;
+  for (std::uint32_t i = 0; i < 4; ++i) bindings.emplace_back(i, inputs, 1, Stage::eCompute);
+  bindings.emplace_back(shader::kNormalsOut, vk::DescriptorType::eStorageBuffer, 1,
+                        Stage::eCompute);
+  Renderer::Impl::NormalsPass pass;
+  pass.setLayout = vk::raii::DescriptorSetLayout(device, {{}, bindings});
+  pass.layout =
+      makePipelineLayout(device, &pass.setLayout, Stage::eCompute, sizeof(shader::NormalsPush));
+  const auto module = makeModule(device, code);
+  const vk::ComputePipelineCreateInfo info(
+      {}, vk::PipelineShaderStageCreateInfo({}, Stage::eCompute, *module, "main"), *pass.layout);
+  pass.pipeline = vk::raii::Pipeline(device, nullptr, info);
+  return pass;
 }
 
 // Scene pass (samples > 1): 0 multisampled colour, 1 multisampled depth (kept for the SSAO
@@ -326,11 +349,8 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
                                     .setAddressModeW(vk::SamplerAddressMode::eClampToEdge)
                                     .setMaxLod(0.0f));
 
-  normalsSetLayout = makeSetLayout(device, vk::DescriptorType::eStorageBuffer, 5, Stage::eCompute);
   postSetLayout =
       makeSetLayout(device, vk::DescriptorType::eCombinedImageSampler, 3, Stage::eFragment);
-  normalsLayout =
-      makePipelineLayout(device, &normalsSetLayout, Stage::eCompute, sizeof(shader::NormalsPush));
   meshLayout = makePipelineLayout(device, nullptr, Stage::eVertex | Stage::eFragment,
                                   sizeof(shader::MeshPush));
   postLayout =
@@ -343,13 +363,9 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
   direct =
       makeMeshPipelines(device, vk::SampleCountFlagBits::e1, *meshLayout, *finalPass, encodeSrgb);
 
-  {
-    const auto module = makeModule(device, kNormalsComp);
-    const vk::ComputePipelineCreateInfo info(
-        {}, vk::PipelineShaderStageCreateInfo({}, Stage::eCompute, *module, "main"),
-        *normalsLayout);
-    normalsPipeline = vk::raii::Pipeline(device, nullptr, info);
-  }
+  storageNormals = makeNormalsPass(device, kNormalsComp, vk::DescriptorType::eStorageBuffer);
+  texelNormals =
+      makeNormalsPass(device, kNormalsTexelComp, vk::DescriptorType::eUniformTexelBuffer);
 
   const std::array postBlend{opaque()};
   GraphicsDesc post;

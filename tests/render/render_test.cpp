@@ -150,10 +150,11 @@ TEST_F(RenderTest, FramesOfEverySortAreValidationClean) {
       EXPECT_EQ(image.pixels.size(), std::size_t(w) * h * 4);
     }
     // Drawing from an external positions buffer (as the GPU local step's is drawn).
-    gpu::Buffer external(
-        *context_, 12 * vk::DeviceSize(d.rest.vertexCount()),
-        vk::BufferUsageFlagBits::eVertexBuffer | vk::BufferUsageFlagBits::eStorageBuffer,
-        gpu::MemoryIntent::DeviceLocal);
+    gpu::Buffer external(*context_, 12 * vk::DeviceSize(d.rest.vertexCount()),
+                         vk::BufferUsageFlagBits::eVertexBuffer |
+                             vk::BufferUsageFlagBits::eStorageBuffer |
+                             vk::BufferUsageFlagBits::eUniformTexelBuffer,
+                         gpu::MemoryIntent::DeviceLocal);
     std::vector<float> rest;
     for (Eigen::Index i = 0; i < d.rest.positions.size(); ++i)
       rest.push_back(float(d.rest.positions.data()[i]));
@@ -223,6 +224,26 @@ TEST_F(RenderTest, UnormAndSrgbOutputsShowTheSamePicture) {
         (std::size_t(kGoldenHeight / 2) * kGoldenWidth + kGoldenWidth / 2) * 4;
     EXPECT_GT(int(pixels[centre]), 100) << "interactive " << interactive;
   }
+}
+
+// The normals pass reads texel views where the mesh fits them and storage buffers where it
+// does not (a device with small texel views); both make the same normals, so the same picture.
+TEST_F(RenderTest, TexelAndStorageNormalsShowTheSamePicture) {
+  ARAP_REQUIRE_SHARED();
+  const Deformed d = deformScenario("square_21_bend", 2);
+  std::vector<RgbaImage> images;
+  for (const bool texel : {true, false}) {
+    RendererOptions options;
+    options.texelNormals = texel;
+    Renderer renderer(*context_, options);
+    RenderMesh mesh(renderer, d.rest);
+    mesh.setPositions(d.pose);
+    mesh.setFlags(d.flags);
+    OffscreenTarget target(renderer, kGoldenWidth, kGoldenHeight);
+    images.push_back(
+        renderToImage(renderer, mesh, homeSettings(d, kGoldenWidth, kGoldenHeight), target));
+  }
+  EXPECT_EQ(images[0].pixels, images[1].pixels);
 }
 
 TEST(Png, RoundTrip) {
