@@ -92,7 +92,10 @@ arap::Result<std::unique_ptr<arap::LocalStep>> EditorApp::makeLocalStep(
     const arap::ArapModel& model, const std::string& backend) {
   gpuStep_ = nullptr;
   if (backend == "gpu" || backend == "auto") {
-    auto gpu = GpuLocalStep::create(presenter_->context(), model);
+    // Borrowing the drawn mesh's triangles and face lists (made before the session's step,
+    // from the same mesh), instead of uploading them a second time.
+    auto gpu = GpuLocalStep::create(presenter_->context(), model,
+                                    renderMesh_ ? &renderMesh_->deviceMesh() : nullptr);
     if (gpu) {
       gpuStep_ = gpu.value().get();
       return std::unique_ptr<arap::LocalStep>(std::move(gpu.value()));
