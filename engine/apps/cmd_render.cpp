@@ -71,8 +71,9 @@ double median(std::vector<double> v) {
 }
 
 /// Renders `frames` more frames and prints their GPU pass times and wall-clock times as JSON.
-void printTimings(engine::render::Renderer& renderer, const engine::render::RenderMesh& mesh,
-                  const engine::render::FrameSettings& settings,
+/// Each publishes `pose` again first, as a frame of a drag does, so that each makes normals.
+void printTimings(engine::render::Renderer& renderer, engine::render::RenderMesh& mesh,
+                  const arap::Positions& pose, const engine::render::FrameSettings& settings,
                   engine::render::OffscreenTarget& target, int frames,
                   const std::filesystem::path& input) {
   using Clock = std::chrono::steady_clock;
@@ -80,6 +81,7 @@ void printTimings(engine::render::Renderer& renderer, const engine::render::Rend
   const double cpuStart = processCpuMs();
   for (int i = 0; i < frames; ++i) {
     arap::trace::Scope scope("frame", "render");
+    mesh.setPositions(pose);
     const auto start = Clock::now();
     renderer.context().submitAndWait([&](const vk::raii::CommandBuffer& cmd) {
       renderer.record(cmd, mesh, settings, target.output());
@@ -185,7 +187,7 @@ int runRender(const RenderArgs& args) {
     if (auto written = r::writePng(output, image); !written)
       return badInput(written.error().message);
   }
-  if (args.timings > 0) printTimings(renderer, mesh, settings, target, args.timings, input);
+  if (args.timings > 0) printTimings(renderer, mesh, pose, settings, target, args.timings, input);
   std::fprintf(stderr, "wrote %s (%u×%u, %u triangles, %s)\n", output.string().c_str(), args.width,
                args.height, mesh.triangleCount(), (*context)->deviceName().c_str());
   return 0;

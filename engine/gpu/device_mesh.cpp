@@ -66,6 +66,7 @@ struct DeviceMesh::Impl {
   Buffer faceIds;
   Buffer positions;
   Buffer normals;
+  std::uint64_t version = 0;  // publishes so far
 };
 
 DeviceMesh::DeviceMesh(const Context& context, const arap::Mesh& rest,
@@ -81,6 +82,11 @@ void DeviceMesh::publish(const arap::Positions& positions) {
   assert(static_cast<std::uint32_t>(positions.rows()) == m.vertexCount);
   // Upload memory is host-visible by definition (MemoryIntent::Upload).
   toDeviceFloats(positions, m.origin, static_cast<float*>(m.positions.mapped()));
+  ++m.version;
+}
+
+std::uint64_t DeviceMesh::version() const {
+  return impl_->version;
 }
 
 const Buffer& DeviceMesh::positions() const {

@@ -37,6 +37,8 @@ class DeviceMesh {
   /// (the one that renders), and no submitted work that reads the positions may still be
   /// running (wait for the frame's fence first).
   void publish(const arap::Positions& positions);
+  /// Counts the publishes: what was drawn from one version needs no new normals.
+  std::uint64_t version() const;
 
   /// #V × 3 floats, relative to origin(); vertex-buffer, storage and uniform-texel usage.
   const Buffer& positions() const;

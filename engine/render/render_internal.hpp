@@ -141,6 +141,9 @@ struct RenderMesh::Impl {
   gpu::Buffer restPositions;     // #V × 3 float
   gpu::Buffer edges;             // #E × 2 uint32, both wireframes' index buffer
   vk::Buffer drawPositions;      // the buffer drawn: the mesh's positions, or the caller's
+  // The normals buffer holds the normals of this publish of the mesh's positions (0: none);
+  // a caller's buffer may change without a word, so its normals are made every frame.
+  std::uint64_t normalsOfVersion = 0;
 
   // The normals pass reads texel views of the mesh's arrays (Renderer::Impl::NormalsPass).
   bool texelNormals = false;

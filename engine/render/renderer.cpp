@@ -155,9 +155,12 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     t.fresh = false;
   }
 
-  // Normals. Positions may come from a compute or transfer write earlier in the queue; the
-  // previous frame's vertex fetches of the normals must finish before they are rewritten.
-  {
+  // Normals, unless they are those of the positions drawn (a still pose under a moving view, a
+  // frame at rest). Positions may come from a compute or transfer write earlier in the queue;
+  // the previous frame's vertex fetches of the normals must finish before they are rewritten.
+  const bool ownPositions = m.drawPositions == m.mesh.positions().handle();
+  if (!ownPositions || m.normalsOfVersion != m.mesh.version()) {
+    m.normalsOfVersion = ownPositions ? m.mesh.version() : 0;
     const vk::MemoryBarrier before(A::eShaderWrite | A::eTransferWrite,
                                    A::eShaderRead | A::eShaderWrite | A::eVertexAttributeRead);
     cmd.pipelineBarrier(S::eComputeShader | S::eTransfer | S::eVertexInput,

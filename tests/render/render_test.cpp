@@ -246,6 +246,39 @@ TEST_F(RenderTest, TexelAndStorageNormalsShowTheSamePicture) {
   EXPECT_EQ(images[0].pixels, images[1].pixels);
 }
 
+// Normals are made once per published pose (a still pose under a moving view reuses them),
+// and every publish, back to an earlier pose too, is drawn with its own: each frame equals the
+// first frame of a mesh made for that pose.
+TEST_F(RenderTest, NormalsFollowEachPublishedPose) {
+  ARAP_REQUIRE_SHARED();
+  const Deformed d = deformScenario("square_21_bend", 2);
+  Renderer renderer(*context_);
+  OffscreenTarget target(renderer, kGoldenWidth, kGoldenHeight);
+  FrameSettings settings = homeSettings(d, kGoldenWidth, kGoldenHeight);
+  settings.ssao = false;
+  const auto firstFrame = [&](const arap::Positions& pose) {
+    RenderMesh fresh(renderer, d.rest);
+    fresh.setFlags(d.flags);
+    fresh.setPositions(pose);
+    return renderToImage(renderer, fresh, settings, target).pixels;
+  };
+  const auto rest = firstFrame(d.rest.positions);
+  const auto bent = firstFrame(d.pose);
+  ASSERT_NE(bent, rest);
+
+  RenderMesh mesh(renderer, d.rest);
+  mesh.setFlags(d.flags);
+  const auto draw = [&](const arap::Positions* pose) {
+    if (pose) mesh.setPositions(*pose);
+    return renderToImage(renderer, mesh, settings, target).pixels;
+  };
+  EXPECT_EQ(draw(&d.rest.positions), rest);
+  EXPECT_EQ(draw(nullptr), rest);  // no publish: the same normals
+  EXPECT_EQ(draw(&d.pose), bent);
+  EXPECT_EQ(draw(nullptr), bent);
+  EXPECT_EQ(draw(&d.rest.positions), rest);
+}
+
 TEST(Png, RoundTrip) {
   test::TempDir dir;
   RgbaImage image{3, 2, {}};
