@@ -251,7 +251,6 @@ int main(int argc, char** argv) {
         timeInterleaved(reps, {[&] { gpu.value()->fit(pose(gpuCalls++), {&rhs}); },
                                [&] {
                                  gpu.value()->fit(pose(gpuCalls++), {&rhs, nullptr, &energy});
-                                 phases.push_back(gpu.value()->lastTimings());
                                },
                                [&] { cpu->fit(pose(cpuCalls++), {&rhs}); },
                                [&] {
@@ -259,6 +258,13 @@ int main(int argc, char** argv) {
                                }});
     const Timing &gpuMs = timed[0], &gpuEnergyMs = timed[1], &cpuMs = timed[2],
                  &cpuEnergyMs = timed[3];
+    // The phases in fits of their own: timing each costs the fit on some devices (lavapipe).
+    gpu.value()->setPhaseTimings(true);
+    for (int r = 0; r < reps; ++r) {
+      gpu.value()->fit(pose(gpuCalls++), {&rhs, nullptr, &energy});
+      phases.push_back(gpu.value()->lastTimings());
+    }
+    gpu.value()->setPhaseTimings(false);
     int scalarCalls = 0;
     const Timing scalarMs = timeInterleaved(
         std::max(3, reps / 4), {[&] { scalarLocalStep(model, pose(scalarCalls++), rot, rhs); }})[0];
@@ -283,7 +289,8 @@ int main(int argc, char** argv) {
                                       {"cpu", cpuMs.cpuMs},
                                       {"cpu_with_energy", cpuEnergyMs.cpuMs},
                                       {"scalar_single_thread", scalarMs.cpuMs}};
-    m["gpu_phases_ms"] = {{"convert_in", phase(&T::convertInMs)},
+    m["gpu_phases_ms"] = {{"gpu", phase(&T::gpuMs)},
+                          {"convert_in", phase(&T::convertInMs)},
                           {"upload", phase(&T::uploadMs)},
                           {"rotations_and_energy", phase(&T::rotationsMs)},
                           {"rhs", phase(&T::rhsMs)},

@@ -57,6 +57,7 @@ double msSince(std::chrono::steady_clock::time_point t) {
 }
 
 // Timestamp slots of a fit.
+// Written only with phase timings (GpuLocalStep::setPhaseTimings).
 enum Slot : std::uint32_t { kStart, kUploaded, kRotated, kRhsDone, kDownloaded, kSlotCount };
 
 void memoryBarrier(const vk::raii::CommandBuffer& cmd, vk::PipelineStageFlags srcStage,
@@ -154,6 +155,7 @@ struct GpuLocalStep::Impl {
   void createBuffers();
   void createPipelines();
   void recordFit(const vk::raii::CommandBuffer& cmd, bool energy, std::uint32_t parity) const;
+  void recordFits();
   void recordPositionsUpload(const vk::raii::CommandBuffer& cmd) const;
   void submitAndWait(const vk::raii::CommandBuffer& cmd) const;
   float* positionsTarget() const;
@@ -191,6 +193,7 @@ struct GpuLocalStep::Impl {
   vk::raii::Fence fence = nullptr;
   // The quaternion half the next fit writes (the other holds the last fit's rotations).
   std::uint32_t parity = 1;
+  bool phaseTimings = false;  // the recorded fits time each phase (setPhaseTimings)
   GpuLocalStepTimings timings;
   // The fault hook (kFailAfterVariable): fits that succeed before every later one throws.
   std::optional<std::uint64_t> failAfter;
@@ -341,10 +344,16 @@ void GpuLocalStep::Impl::createPipelines() {
   commandPool = vk::raii::CommandPool(device, vk::CommandPoolCreateInfo({}, context.queueFamily()));
   commands = vk::raii::CommandBuffers(
       device, vk::CommandBufferAllocateInfo(*commandPool, vk::CommandBufferLevel::ePrimary, 4));
+  recordFits();
+  fence = vk::raii::Fence(device, vk::FenceCreateInfo());
+}
+
+// Every fit's command buffer, again (none is pending: each fit waits for its own).
+void GpuLocalStep::Impl::recordFits() {
+  commandPool.reset();
   for (std::uint32_t parityOf = 0; parityOf < 2; ++parityOf)
     for (std::uint32_t energy = 0; energy < 2; ++energy)
       recordFit(commands[2 * parityOf + energy], energy == 1, parityOf);
-  fence = vk::raii::Fence(device, vk::FenceCreateInfo());
 }
 
 // Waits for whatever earlier submissions did with these buffers, then copies the staged
@@ -378,12 +387,12 @@ void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool ener
                                .pad2 = 0};
   const std::uint32_t groups = gpu::groupCount(vertexCount, sh::kLocalGroupSize);
   cmd.begin(vk::CommandBufferBeginInfo());
-  queries->reset(cmd);
-  queries->write(cmd, kStart, Stage::eTopOfPipe);
+  if (phaseTimings) queries->reset(cmd);
+  if (phaseTimings) queries->write(cmd, kStart, Stage::eTopOfPipe);
   // Whatever earlier submissions did with these buffers (the last fit, the renderer's draws)
   // is finished and visible before this one touches them.
   recordPositionsUpload(cmd);
-  queries->write(cmd, kUploaded);
+  if (phaseTimings) queries->write(cmd, kUploaded);
   // An empty fallback list: no groups yet, then 1, 1, and a count of 0.
   const std::uint32_t empty[] = {0, 1, 1, 0};
   cmd.updateBuffer<std::uint32_t>(buffer(sh::kBindFallbacks).handle(), 0, empty);
@@ -401,10 +410,10 @@ void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool ener
   cmd.dispatchIndirect(buffer(sh::kBindFallbacks).handle(), 0);
   memoryBarrier(cmd, Stage::eComputeShader, Access::eShaderWrite, Stage::eComputeShader,
                 Access::eShaderRead | Access::eShaderWrite);
-  queries->write(cmd, kRotated);
+  if (phaseTimings) queries->write(cmd, kRotated);
   cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *rhsPipelines[energy ? 1 : 0]);
   cmd.dispatch(groups, 1, 1);
-  queries->write(cmd, kRhsDone);
+  if (phaseTimings) queries->write(cmd, kRhsDone);
   if (readRhs) {
     memoryBarrier(cmd, Stage::eComputeShader, Access::eShaderWrite, Stage::eTransfer,
                   Access::eTransferRead);
@@ -422,7 +431,7 @@ void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool ener
     memoryBarrier(cmd, Stage::eComputeShader, Access::eShaderWrite, Stage::eHost,
                   Access::eHostRead);
   }
-  queries->write(cmd, kDownloaded);
+  if (phaseTimings) queries->write(cmd, kDownloaded);
   cmd.end();
 }
 
@@ -549,11 +558,14 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
 
   m.submitAndWait(m.commands[2 * m.parity + (out.energy ? 1 : 0)]);
   m.parity ^= 1u;  // this fit's rotations are the next one's warm start and sr_arap's R_j
-  const auto ms = m.queries->readMilliseconds();
-  t.uploadMs = ms[kUploaded] - ms[kStart];
-  t.rotationsMs = ms[kRotated] - ms[kUploaded];
-  t.rhsMs = ms[kRhsDone] - ms[kRotated];
-  t.downloadMs = ms[kDownloaded] - ms[kRhsDone];
+  if (m.phaseTimings) {
+    const auto ms = m.queries->readMilliseconds();
+    t.gpuMs = ms[kDownloaded] - ms[kStart];
+    t.uploadMs = ms[kUploaded] - ms[kStart];
+    t.rotationsMs = ms[kRotated] - ms[kUploaded];
+    t.rhsMs = ms[kRhsDone] - ms[kRotated];
+    t.downloadMs = ms[kDownloaded] - ms[kRhsDone];
+  }
 
   t.fallbackVertices = reinterpret_cast<const std::uint32_t*>(m.result(sh::kBindFallbacks))[3];
 
@@ -587,6 +599,11 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
 
 const GpuLocalStepTimings& GpuLocalStep::lastTimings() const {
   return impl_->timings;
+}
+void GpuLocalStep::setPhaseTimings(bool on) {
+  if (on == impl_->phaseTimings) return;
+  impl_->phaseTimings = on;
+  impl_->recordFits();
 }
 const gpu::Context& GpuLocalStep::context() const {
   return impl_->context;

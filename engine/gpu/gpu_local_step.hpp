@@ -34,9 +34,11 @@ struct GpuLocalStepOptions {
   bool validation = false;  // Vulkan validation layer (tests turn it on)
 };
 
-/// Milliseconds spent by the last fit(). GPU phases come from timestamp queries (0 when the
-/// device has none); host phases from the wall clock.
+/// Milliseconds spent by the last fit(). GPU times come from timestamp queries, only with
+/// GpuLocalStep::setPhaseTimings (0 without, or when the device has none); host phases from
+/// the wall clock.
 struct GpuLocalStepTimings {
+  double gpuMs = 0;         // GPU: the whole submission, upload to download
   double convertInMs = 0;   // host: double → float of the current positions
   double uploadMs = 0;      // GPU: staging copy of the positions (0 where memory is shared)
   double rotationsMs = 0;   // GPU: covariance, closest rotation (both passes) and energy
@@ -71,6 +73,10 @@ class GpuLocalStep final : public arap::LocalStep {
   void fit(const arap::Positions& current, const arap::FitRequest& out) override;
 
   const GpuLocalStepTimings& lastTimings() const;
+  /// Times each GPU phase of the fits that follow (upload, rotations, right-hand side,
+  /// download) with timestamp queries. Off by default: lavapipe waits for all its threads at
+  /// every timestamp, which cost a fit 0.2 of 1.8 ms at 12k vertices and 4 of 14 ms at 134k.
+  void setPhaseTimings(bool on);
   const gpu::Context& context() const;
 
   struct Impl;

@@ -549,9 +549,18 @@ TEST_F(GpuLocalStepTest, ReportsTimingsAndOnlyWhatIsAsked) {
   EXPECT_NEAR(energy, 0.0, 1e-9);
   const auto& t = step->lastTimings();
   EXPECT_GT(t.totalMs, 0.0);
-  EXPECT_GE(t.rotationsMs, 0.0);
-  EXPECT_GE(t.rhsMs, 0.0);
-  EXPECT_LE(t.rotationsMs + t.rhsMs, t.totalMs + 1e-3);
+  EXPECT_EQ(t.gpuMs, 0.0);  // GPU times only when asked for
+  EXPECT_EQ(t.rotationsMs, 0.0);
+  // With phase timings, the same fit again: the phases fill in and stay within the whole.
+  step->setPhaseTimings(true);
+  Positions timedRhs;
+  step->fit(model.rest.positions, {&timedRhs, nullptr, &energy});
+  EXPECT_GT(t.gpuMs, 0.0);
+  EXPECT_GT(t.rotationsMs + t.rhsMs, 0.0);
+  EXPECT_LE(t.rotationsMs + t.rhsMs, t.gpuMs + 1e-3);
+  EXPECT_LE(t.gpuMs, t.totalMs + 1e-3);
+  EXPECT_LT((timedRhs - rhs).cwiseAbs().maxCoeff(), 1e-5);
+  step->setPhaseTimings(false);
   // Energy alone, as arap::arapEnergy asks.
   double only = -1;
   step->fit(twisted(model.rest.positions), {nullptr, nullptr, &only});
