@@ -109,7 +109,7 @@ bool readEvent(const Json& j, InputEvent& e, std::string& error) {
   if (!j.contains("type") || !j["type"].is_string()) return error = "\"type\" missing", false;
   const auto typeName = j["type"].get<std::string>();
   auto type = valueOf(kTypes, typeName);
-  if (!type) return error = "unknown type \"" + typeName + "\"", false;
+  if (!type) return error = "unknown type " + shown(j["type"]), false;
   e.type = *type;
   const auto number = [&](const char* field, double& out, bool required) {
     if (!j.contains(field)) return !required;

@@ -118,6 +118,17 @@ TEST(Script, BadValuesAreShownShortly) {
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().message.find("unknown mod a value of type object"), std::string::npos)
       << bad.error().message;
+  // An unknown type with a newline and a terminal escape in it: quoted and escaped, one line
+  // (a fuzzer's find).
+  bad = parseScript(R"({"events":[{"frame":1,"type":"k\n\u001b[2J"}]})", "t.json");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message.find('\n'), std::string::npos) << bad.error().message;
+  EXPECT_EQ(bad.error().message.find('\x1b'), std::string::npos) << bad.error().message;
+  EXPECT_NE(bad.error().message.find(R"(unknown type "k\n)"), std::string::npos)
+      << bad.error().message;
+  bad = parseScript(R"({"events":[{"frame":0,"type":")" + huge + R"("}]})", "long.json");
+  ASSERT_FALSE(bad);
+  EXPECT_LT(bad.error().message.size(), 200u);
 }
 
 TEST(Script, AFifoOrFolderIsRefusedWithoutBlocking) {
