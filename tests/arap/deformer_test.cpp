@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include <random>
+#include <span>
 
 #include <gtest/gtest.h>
 
@@ -223,9 +224,12 @@ TEST(System, TwoLaneSolveOfALargeSystemMatchesEigen) {
   const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
   const auto mask = bend.constraints.constrainedMask(model.rest.vertexCount());
   auto eigen = arap::System::build(model, mask, arap::SolverKind::Eigen);
-  auto cholmod = arap::System::build(model, mask, arap::SolverKind::Auto);
+  // Whole-mesh AMD: the Auto ordering of a mesh this large cuts it in halves (tested below).
+  auto cholmod = arap::System::build(model, mask, arap::SolverKind::Auto,
+                                     arap::computeOrdering(model, arap::OrderingMethod::Amd));
   ASSERT_TRUE(eigen.ok() && cholmod.ok());
   if ((*cholmod)->solverName() == "eigen-simplicial-ldlt") GTEST_SKIP() << "no CHOLMOD";
+  ASSERT_EQ((*cholmod)->solverName(), "cholmod-supernodal");
   ASSERT_GE((*cholmod)->freeCount(), 40000u);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> uniform(-1, 1);
@@ -240,6 +244,90 @@ TEST(System, TwoLaneSolveOfALargeSystemMatchesEigen) {
         << "column " << c;
     EXPECT_EQ(x.col(c), again.col(c)) << "column " << c;
   }
+}
+
+std::uint64_t total(const arap::SparsityImage& image) {
+  std::uint64_t sum = 0;
+  for (auto c : image.counts) sum += c;
+  return sum;
+}
+
+// The solution of L_ff x = b for random b, by `system` and by Eigen's LDLᵀ, as the largest
+// relative difference over the three columns; solving twice must give the same bits.
+double differenceFromEigen(const arap::ArapModel& model, std::span<const std::uint8_t> mask,
+                           const arap::System& system) {
+  auto eigen = arap::System::build(model, mask, arap::SolverKind::Eigen);
+  EXPECT_TRUE(eigen.ok());
+  if (!eigen.ok()) return 1;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  arap::FreeVectors b(static_cast<Eigen::Index>(system.freeCount()), 3);
+  for (Eigen::Index k = 0; k < b.size(); ++k) b.data()[k] = uniform(rng);
+  arap::FreeVectors expected, x, again;
+  (*eigen)->solve(b, expected);
+  system.solve(b, x);
+  system.solve(b, again);  // workspaces are reused
+  EXPECT_EQ(x, again);
+  double worst = 0;
+  for (int c = 0; c < 3; ++c)
+    worst = std::max(worst, (x.col(c) - expected.col(c)).norm() / expected.col(c).norm());
+  return worst;
+}
+
+// A Halves ordering cuts the mesh in two: the halves are factored on two threads and joined
+// through the separator's dense Schur complement. Same solution as Eigen's, a factor pattern
+// that counts every non-zero, and whole-matrix factoring where the cut leaves one half with
+// too few free vertices.
+TEST(System, HalvesFactorizationMatchesEigen) {
+  const auto tube = arap::makeTube(64, 24);
+  const auto bend = arap::makeBendScenario(tube);
+  const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
+  const auto ordering = arap::computeOrdering(model, arap::OrderingMethod::Halves);
+  if (ordering->method == "none") GTEST_SKIP() << "no CHOLMOD";
+  ASSERT_EQ(ordering->method, "halves+amd");
+  ASSERT_EQ(ordering->part.size(), tube.vertexCount());
+  std::array<std::size_t, 3> sizes{};
+  for (const auto p : ordering->part) ++sizes.at(p);
+  EXPECT_GT(sizes[0], tube.vertexCount() / 3);
+  EXPECT_GT(sizes[1], tube.vertexCount() / 3);
+  EXPECT_LE(sizes[2], 2u * 24);  // a ring or two of the tube
+  // No edge joins the halves.
+  for (std::uint32_t v = 0; v < tube.vertexCount(); ++v)
+    for (std::uint32_t e = model.topology.offsets[v]; e < model.topology.offsets[v + 1]; ++e)
+      EXPECT_EQ(ordering->part[v] + ordering->part[model.topology.neighbors[e]] == 1, false);
+
+  const auto mask = bend.constraints.constrainedMask(tube.vertexCount());
+  for (auto kind : {arap::SolverKind::Auto, arap::SolverKind::Cholmod}) {
+    auto system = arap::System::build(model, mask, kind, ordering);
+    ASSERT_TRUE(system.ok()) << system.error().message;
+    EXPECT_NE((*system)->solverName().find("-halves"), std::string::npos);
+    EXPECT_LT(differenceFromEigen(model, mask, **system), 1e-10) << (*system)->solverName();
+    EXPECT_EQ(total((*system)->factorPattern()), (*system)->factorNonZeros());
+  }
+
+  // Fix all of half 1 but a few vertices: too few free there to be worth a thread.
+  auto lopsided = mask;
+  std::size_t keptFree = 0;
+  for (std::uint32_t v = 0; v < tube.vertexCount(); ++v)
+    if (ordering->part[v] == 1 && !lopsided[v] && ++keptFree > 20) lopsided[v] = 1;
+  auto whole = arap::System::build(model, lopsided, arap::SolverKind::Auto, ordering);
+  ASSERT_TRUE(whole.ok()) << whole.error().message;
+  EXPECT_EQ((*whole)->solverName().find("-halves"), std::string::npos);
+  EXPECT_LT(differenceFromEigen(model, lopsided, **whole), 1e-10);
+}
+
+// From 40k vertices the Auto ordering cuts the mesh in halves.
+TEST(System, LargeMeshIsFactoredInHalvesByDefault) {
+  const auto tube = arap::makeTube(420, 120);  // 50,400 vertices
+  const auto bend = arap::makeBendScenario(tube);
+  const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
+  const auto mask = bend.constraints.constrainedMask(model.rest.vertexCount());
+  auto system = arap::System::build(model, mask);
+  ASSERT_TRUE(system.ok()) << system.error().message;
+  if ((*system)->solverName() == "eigen-simplicial-ldlt") GTEST_SKIP() << "no CHOLMOD";
+  EXPECT_EQ((*system)->orderingName(), "halves+amd");
+  EXPECT_EQ((*system)->solverName(), "cholmod-simplicial-halves");  // 20k free per half
+  EXPECT_LT(differenceFromEigen(model, mask, **system), 1e-10);
 }
 
 TEST(Deformer, MovingTargetsDoesNotRefactor) {
@@ -278,12 +366,6 @@ TEST(Deformer, ToleranceStopsEarlyAndZeroRunsEveryIteration) {
 }  // namespace
 
 namespace {
-
-std::uint64_t total(const arap::SparsityImage& image) {
-  std::uint64_t sum = 0;
-  for (auto c : image.counts) sum += c;
-  return sum;
-}
 
 // The patterns shown by the editor count every non-zero of L_ff (lower triangle) and of L.
 TEST(System, SparsityPatternsCountEveryNonZero) {

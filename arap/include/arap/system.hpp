@@ -18,17 +18,23 @@ namespace arap {
 /// otherwise (logged once). Cholmod forces the supernodal factorization.
 enum class SolverKind { Auto, Cholmod, CholmodSimplicial, Eigen };
 
-/// Fill-reducing orderings. Auto is AMD (see computeOrdering for the measurement behind it);
-/// METIS's nested dissection leaves less fill but takes longer to compute.
-enum class OrderingMethod { Auto, Amd, Metis };
+/// Fill-reducing orderings. Halves cuts the mesh in two by a plane, orders each half with AMD
+/// (the two in parallel) and puts the separator between them last, so that a System can factor
+/// the two halves on two cores (see System::build). Auto takes Halves from 40k vertices and AMD
+/// below; METIS's nested dissection leaves less fill but takes longer to compute (see
+/// computeOrdering for the measurements behind these choices).
+enum class OrderingMethod { Auto, Amd, Metis, Halves };
 
 /// A fill-reducing ordering of the whole mesh's Laplacian, computed once per mesh (and choice
 /// of weights): every System of the mesh restricts it to its free vertices instead of ordering
 /// again, so a change of constraints pays only for the symbolic and numeric factorization.
 struct Ordering {
   std::vector<std::int32_t> order;  // #V: the vertices in elimination order (empty: none)
-  std::string method;               // "metis", "amd" or "none"
+  std::string method;               // "metis", "amd", "halves+amd" or "none"
   double ms = 0;                    // time it took
+  // Halves only (empty otherwise), per vertex: 0 or 1 for the half it is in, 2 for the
+  // separator. `order` then lists half 0, half 1 and the separator, in that order.
+  std::vector<std::uint8_t> part;
 };
 
 /// Orders L's pattern. Without CHOLMOD in the build it returns an empty ordering ("none") and
@@ -51,9 +57,12 @@ class System {
  public:
   /// Builds L (from the model's weights), eliminates the constrained rows and columns, and
   /// factors L_ff, in the order `ordering` gives (computed here when null; its time then counts
-  /// in factorizeMs()). Refused, with a message naming the problem, when no vertex is free,
-  /// when a connected component has free vertices but no constrained one, or when L_ff is not
-  /// positive definite. Safe to call on a worker thread: it only reads the model.
+  /// in factorizeMs()). With a Halves ordering whose halves both keep a fair share of the free
+  /// vertices, the halves are factored on two threads and joined through the separator's dense
+  /// Schur complement (solverName() then ends in "-halves"). Refused, with a message naming the
+  /// problem, when no vertex is free, when a connected component has free vertices but no
+  /// constrained one, or when L_ff is not positive definite. Safe to call on a worker thread: it
+  /// only reads the model.
   static Result<std::shared_ptr<const System>> build(const ArapModel& model,
                                                      std::span<const std::uint8_t> constrained,
                                                      SolverKind kind = SolverKind::Auto,
