@@ -713,9 +713,10 @@ std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, Ordering
   // orders five times slower, which costs more than it saves on a cold start; Auto takes AMD
   // (on the halves, from kCutFrom vertices).
   bool done = false;
-  // Measured on igea (cold, 2 cores): AMD on the two halves in parallel and the halves'
-  // factorization on two threads (see HalvesSystem) took the cold factorization from
-  // MEASURE_WHOLE to MEASURE_HALVES ms; the cut itself takes about 3 ms.
+  // Measured on igea (`arap bench`, 2 cores, medians of 5): AMD on the two halves in parallel
+  // (ordering 88–92 → 40–53 ms) and the halves factored on two threads (see HalvesSystem)
+  // took the cold factorization from 461–467 to 296–411 ms and a refactorization from 301–312
+  // to 226–284 ms, with 1 % more non-zeros in the factor; the cut itself takes about 3 ms.
   if (method == OrderingMethod::Halves || (method == OrderingMethod::Auto && a.n >= kCutFrom)) {
     auto part = cutInTwo(model);
     if (auto halves = orderHalves(a, part); !halves.empty()) {

@@ -118,6 +118,36 @@ OutputTarget Renderer::createOutputTarget(vk::ImageView view, vk::Extent2D exten
   return {std::move(depth), std::move(framebuffer), extent};
 }
 
+namespace {
+
+// Normals, unless they are those of the positions drawn (a still pose under a moving view, a
+// frame at rest). Positions may come from a compute or transfer write earlier in the queue;
+// the previous frame's vertex fetches of the normals must finish before they are rewritten.
+void recordNormals(const vk::raii::CommandBuffer& cmd, RenderMesh::Impl& m) {
+  using S = vk::PipelineStageFlagBits;
+  using A = vk::AccessFlagBits;
+  const bool ownPositions = m.drawPositions == m.mesh.positions().handle();
+  if (!ownPositions || m.normalsOfVersion != m.mesh.version()) {
+    m.normalsOfVersion = ownPositions ? m.mesh.version() : 0;
+    const vk::MemoryBarrier before(A::eShaderWrite | A::eTransferWrite,
+                                   A::eShaderRead | A::eShaderWrite | A::eVertexAttributeRead);
+    cmd.pipelineBarrier(S::eComputeShader | S::eTransfer | S::eVertexInput,
+                        S::eComputeShader | S::eVertexInput, {}, before, {}, {});
+    const auto& normals = m.normalsPass();
+    cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *normals.pipeline);
+    cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *normals.layout, 0,
+                           m.normalsSet(m.drawPositions), {});
+    const shader::NormalsPush push{glm::uvec4(m.vertexCount, 0, 0, 0)};
+    cmd.pushConstants<shader::NormalsPush>(*normals.layout, vk::ShaderStageFlagBits::eCompute, 0,
+                                           push);
+    cmd.dispatch((m.vertexCount + shader::kNormalsGroupSize - 1) / shader::kNormalsGroupSize, 1, 1);
+    const vk::MemoryBarrier after(A::eShaderWrite, A::eVertexAttributeRead);
+    cmd.pipelineBarrier(S::eComputeShader, S::eVertexInput, {}, after, {}, {});
+  }
+}
+
+}  // namespace
+
 void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh,
                       const FrameSettings& settings, const OutputTarget& output,
                       std::uint32_t frameSlot, const OverlayRecorder& overlay) {
@@ -155,27 +185,7 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     t.fresh = false;
   }
 
-  // Normals, unless they are those of the positions drawn (a still pose under a moving view, a
-  // frame at rest). Positions may come from a compute or transfer write earlier in the queue;
-  // the previous frame's vertex fetches of the normals must finish before they are rewritten.
-  const bool ownPositions = m.drawPositions == m.mesh.positions().handle();
-  if (!ownPositions || m.normalsOfVersion != m.mesh.version()) {
-    m.normalsOfVersion = ownPositions ? m.mesh.version() : 0;
-    const vk::MemoryBarrier before(A::eShaderWrite | A::eTransferWrite,
-                                   A::eShaderRead | A::eShaderWrite | A::eVertexAttributeRead);
-    cmd.pipelineBarrier(S::eComputeShader | S::eTransfer | S::eVertexInput,
-                        S::eComputeShader | S::eVertexInput, {}, before, {}, {});
-    const Impl::NormalsPass& normals = m.normalsPass();
-    cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *normals.pipeline);
-    cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *normals.layout, 0,
-                           m.normalsSet(m.drawPositions), {});
-    const shader::NormalsPush push{glm::uvec4(m.vertexCount, 0, 0, 0)};
-    cmd.pushConstants<shader::NormalsPush>(*normals.layout, vk::ShaderStageFlagBits::eCompute, 0,
-                                           push);
-    cmd.dispatch((m.vertexCount + shader::kNormalsGroupSize - 1) / shader::kNormalsGroupSize, 1, 1);
-    const vk::MemoryBarrier after(A::eShaderWrite, A::eVertexAttributeRead);
-    cmd.pipelineBarrier(S::eComputeShader, S::eVertexInput, {}, after, {}, {});
-  }
+  recordNormals(cmd, m);
   timer.write(cmd, 1);
 
   const Camera& camera = settings.camera;

@@ -316,6 +316,34 @@ TEST(System, HalvesFactorizationMatchesEigen) {
   EXPECT_LT(differenceFromEigen(model, lopsided, **whole), 1e-10);
 }
 
+// A second component that lies wholly in one half never reaches the separator, so its part of
+// the elimination tree is apart from the separator's; whichever way the system is factored, it
+// must solve as Eigen does.
+TEST(System, HalvesWithAComponentAwayFromTheSeparator) {
+  auto mesh = arap::makeTube(64, 24);
+  const auto small = arap::makeTube(8, 8);
+  const auto offset = static_cast<std::uint32_t>(mesh.vertexCount());
+  arap::Mesh both;
+  both.positions.resize(mesh.positions.rows() + small.positions.rows(), 3);
+  both.positions << mesh.positions, small.positions;
+  for (Eigen::Index v = offset; v < both.positions.rows(); ++v) {
+    both.positions(v, 0) = -0.8 + 0.1 * both.positions(v, 0);  // x in [-0.9, -0.7]: half 0
+    both.positions(v, 1) += 1.0;                               // beside the big tube
+  }
+  both.triangles.resize(mesh.triangles.rows() + small.triangles.rows(), 3);
+  both.triangles << mesh.triangles, (small.triangles.array() + offset).matrix();
+  auto bend = arap::makeBendScenario(mesh);
+  bend.constraints.fixed.push_back(offset);  // anchors the small tube
+  const auto model = arap::buildModel(both, WeightType::CotanClamped, EnergyType::Spokes);
+  const auto ordering = arap::computeOrdering(model, arap::OrderingMethod::Halves);
+  if (ordering->method == "none") GTEST_SKIP() << "no CHOLMOD";
+  for (std::uint32_t v = offset; v < both.vertexCount(); ++v) EXPECT_EQ(ordering->part[v], 0);
+  const auto mask = bend.constraints.constrainedMask(both.vertexCount());
+  auto system = arap::System::build(model, mask, arap::SolverKind::Auto, ordering);
+  ASSERT_TRUE(system.ok()) << system.error().message;
+  EXPECT_LT(differenceFromEigen(model, mask, **system), 1e-10) << (*system)->solverName();
+}
+
 // From 40k vertices the Auto ordering cuts the mesh in halves.
 TEST(System, LargeMeshIsFactoredInHalvesByDefault) {
   const auto tube = arap::makeTube(420, 120);  // 50,400 vertices

@@ -21,6 +21,12 @@ namespace {
 constexpr std::uint32_t kGoldenWidth = 200;
 constexpr std::uint32_t kGoldenHeight = 125;
 
+struct Deformed {
+  arap::Mesh rest;
+  arap::Positions pose;
+  std::vector<VertexFlag> flags;
+};
+
 class RenderTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -35,13 +41,18 @@ class RenderTest : public ::testing::Test {
       EXPECT_EQ(context_->validationMessages(), 0u);
     }
   }
-  std::unique_ptr<gpu::Context> context_;
-};
+  /// One frame of `d` by a renderer of its own, made with `options`.
+  RgbaImage renderWithOptions(const RendererOptions& options, const Deformed& d,
+                              const FrameSettings& settings) {
+    Renderer renderer(*context_, options);
+    RenderMesh mesh(renderer, d.rest);
+    mesh.setPositions(d.pose);
+    mesh.setFlags(d.flags);
+    OffscreenTarget target(renderer, settings.camera.width, settings.camera.height);
+    return renderToImage(renderer, mesh, settings, target);
+  }
 
-struct Deformed {
-  arap::Mesh rest;
-  arap::Positions pose;
-  std::vector<VertexFlag> flags;
+  std::unique_ptr<gpu::Context> context_;
 };
 
 /// A shared scenario deformed on the CPU with a few iterations.
@@ -206,14 +217,9 @@ TEST_F(RenderTest, UnormAndSrgbOutputsShowTheSamePicture) {
     for (const vk::Format format : {vk::Format::eR8G8B8A8Srgb, vk::Format::eR8G8B8A8Unorm}) {
       RendererOptions options;
       options.outputFormat = format;
-      Renderer renderer(*context_, options);
-      RenderMesh mesh(renderer, d.rest);
-      mesh.setPositions(d.pose);
-      mesh.setFlags(d.flags);
-      OffscreenTarget target(renderer, kGoldenWidth, kGoldenHeight);
       FrameSettings settings = homeSettings(d, kGoldenWidth, kGoldenHeight);
       settings.interactive = interactive;
-      images.push_back(renderToImage(renderer, mesh, settings, target));
+      images.push_back(renderWithOptions(options, d, settings));
     }
     const test::ImageDifference diff = test::compareImages(images[0], images[1]);
     ASSERT_TRUE(diff.sameSize);
@@ -235,13 +241,7 @@ TEST_F(RenderTest, TexelAndStorageNormalsShowTheSamePicture) {
   for (const bool texel : {true, false}) {
     RendererOptions options;
     options.texelNormals = texel;
-    Renderer renderer(*context_, options);
-    RenderMesh mesh(renderer, d.rest);
-    mesh.setPositions(d.pose);
-    mesh.setFlags(d.flags);
-    OffscreenTarget target(renderer, kGoldenWidth, kGoldenHeight);
-    images.push_back(
-        renderToImage(renderer, mesh, homeSettings(d, kGoldenWidth, kGoldenHeight), target));
+    images.push_back(renderWithOptions(options, d, homeSettings(d, kGoldenWidth, kGoldenHeight)));
   }
   EXPECT_EQ(images[0].pixels, images[1].pixels);
 }
