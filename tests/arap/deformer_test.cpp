@@ -344,6 +344,26 @@ TEST(System, HalvesWithAComponentAwayFromTheSeparator) {
   EXPECT_LT(differenceFromEigen(model, mask, **system), 1e-10) << (*system)->solverName();
 }
 
+// Weights that make L_ff indefinite (here all negated: negative definite) are refused with a
+// message naming the problem by every solver, a factor in halves included.
+TEST(System, RefusesAnIndefiniteMatrix) {
+  const auto tube = arap::makeTube(64, 24);
+  const auto bend = arap::makeBendScenario(tube);
+  auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
+  for (double& w : model.edgeWeights) w = -w;
+  const auto mask = bend.constraints.constrainedMask(tube.vertexCount());
+  const auto halves = arap::computeOrdering(model, arap::OrderingMethod::Halves);
+  for (const auto kind :
+       {arap::SolverKind::Eigen, arap::SolverKind::Auto, arap::SolverKind::Cholmod})
+    for (const auto& ordering : {std::shared_ptr<const arap::Ordering>{}, halves}) {
+      auto system = arap::System::build(model, mask, kind, ordering);
+      ASSERT_FALSE(system.ok()) << (*system)->solverName();
+      if (system.error().message.find("no CHOLMOD") != std::string::npos) continue;
+      EXPECT_NE(system.error().message.find("not positive definite"), std::string::npos)
+          << system.error().message;
+    }
+}
+
 // From 40k vertices the Auto ordering cuts the mesh in halves.
 TEST(System, LargeMeshIsFactoredInHalvesByDefault) {
   const auto tube = arap::makeTube(420, 120);  // 50,400 vertices
