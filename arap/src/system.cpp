@@ -313,6 +313,20 @@ class CholmodSystem final : public System {
   cholmod_factor* factor_ = nullptr;
 };
 
+// A simplicial CHOLMOD factor's columns: column j holds nz[j] entries from p[j], the diagonal
+// first, each a row index and a value.
+struct FactorColumns {
+  int* p;
+  int* rows;
+  int* nz;
+  double* values;
+  explicit FactorColumns(const cholmod_factor& f)
+      : p(static_cast<int*>(f.p)),
+        rows(static_cast<int*>(f.i)),
+        nz(static_cast<int*>(f.nz)),
+        values(static_cast<double*>(f.x)) {}
+};
+
 // L_ff in the order half 0, half 1, separator S, where no edge joins the halves:
 //
 //   K = | K_00   0    K_0S |        L = | L_00   0     0  |
@@ -406,9 +420,7 @@ class HalvesSystem final : public System {
     PatternBinner bin(freeCount());
     std::size_t offset = 0;
     for (const Half& half : halves_) {
-      const auto* p = static_cast<const int*>(half.factor->p);
-      const auto* rows = static_cast<const int*>(half.factor->i);
-      const auto* nz = static_cast<const int*>(half.factor->nz);
+      const auto [p, rows, nz, values] = FactorColumns(*half.factor);
       for (std::size_t col = 0; col < half.n; ++col)
         for (int e = p[col]; e < p[col] + nz[col]; ++e) {
           const auto r = static_cast<std::size_t>(rows[e]);
@@ -470,10 +482,7 @@ class HalvesSystem final : public System {
         half.separatorIndex[j - half.n] = static_cast<std::int32_t>(local - half.n);
     }
     // L'_h, scattered to separator indices (rows) and factor columns, then L'_h L'_hᵀ.
-    const auto* p = static_cast<const int*>(half.factor->p);
-    const auto* rows = static_cast<const int*>(half.factor->i);
-    const auto* nz = static_cast<const int*>(half.factor->nz);
-    const auto* values = static_cast<const double*>(half.factor->x);
+    const auto [p, rows, nz, values] = FactorColumns(*half.factor);
     Eigen::MatrixXd last =
         Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(s));
     for (std::size_t q = 0; q < s; ++q) {
@@ -488,18 +497,15 @@ class HalvesSystem final : public System {
     // fifth of the half's columns on igea): drop them from the half's columns, which leaves
     // the factor unpacked (a column's entries start at p[j] and number nz[j]) and every solve
     // with less to read. The diagonal, first in each column, is not zero.
-    auto* mutableRows = static_cast<int*>(half.factor->i);
-    auto* mutableValues = static_cast<double*>(half.factor->x);
-    auto* mutableNz = static_cast<int*>(half.factor->nz);
     for (std::size_t col = 0; col < half.n; ++col) {
       int kept = p[col];
       for (int e = p[col]; e < p[col] + nz[col]; ++e)
         if (values[e] != 0.0) {
-          mutableRows[kept] = rows[e];
-          mutableValues[kept++] = values[e];
+          rows[kept] = rows[e];
+          values[kept++] = values[e];
         }
-      mutableNz[col] = kept - p[col];
-      half.ownNonZeros += static_cast<std::size_t>(mutableNz[col]);
+      nz[col] = kept - p[col];
+      half.ownNonZeros += static_cast<std::size_t>(nz[col]);
     }
     half.work.assign(3 * (half.n + s), 0.0);
     return {};
@@ -507,10 +513,7 @@ class HalvesSystem final : public System {
 
   // y_h = L_hh⁻¹ b_h, leaving −L_Sh y_h in the separator's rows of the half's work.
   static void forward(const Half& half, const FreeVectors& b) {
-    const auto* p = static_cast<const int*>(half.factor->p);
-    const auto* rows = static_cast<const int*>(half.factor->i);
-    const auto* nz = static_cast<const int*>(half.factor->nz);
-    const auto* values = static_cast<const double*>(half.factor->x);
+    const auto [p, rows, nz, values] = FactorColumns(*half.factor);
     double* w = half.work.data();
     for (std::size_t j = 0; j < half.n; ++j)
       for (int d = 0; d < 3; ++d) w[3 * j + d] = b(half.freeIndex[j], d);
@@ -535,10 +538,7 @@ class HalvesSystem final : public System {
 
   // x_h = L_hhᵀ⁻¹ (y_h − L_Shᵀ x_S), with x_S already in x.
   void backward(const Half& half, FreeVectors& x) const {
-    const auto* p = static_cast<const int*>(half.factor->p);
-    const auto* rows = static_cast<const int*>(half.factor->i);
-    const auto* nz = static_cast<const int*>(half.factor->nz);
-    const auto* values = static_cast<const double*>(half.factor->x);
+    const auto [p, rows, nz, values] = FactorColumns(*half.factor);
     double* w = half.work.data();
     for (std::size_t q = 0; q < separator_.size(); ++q)
       for (int d = 0; d < 3; ++d)
@@ -884,7 +884,6 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
         kind == SolverKind::Cholmod || (kind == SolverKind::Auto && nf >= kSimplicialBelow);
     if (auto parts = freeParts(*ordering, order, freeVertices); parts) {
       auto halves = std::make_unique<HalvesSystem>();
-      halves->freeVertices_ = freeVertices;  // for freeCount() while factoring
       if (auto r = halves->factor(lff, *parts, kind); r) {
         halves->orderingMs_ = orderHere ? ordering->ms : 0;
         halves->orderingName_ = ordering->method;
