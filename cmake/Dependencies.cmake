@@ -7,13 +7,21 @@ find_package(CLI11 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(assimp REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# The simplifier behind the multiresolution solve (arap/src/multires.cpp); Debian ships its
+# CMake config (meshoptimizer::meshoptimizer).
+find_package(meshoptimizer REQUIRED)
 
 # SuiteSparse 5.12 ships no CMake config. Without CHOLMOD the solver falls back to Eigen's
-# SimplicialLDLT (and says so at run time).
-find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
-find_library(CHOLMOD_LIBRARY cholmod)
-find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig)
-if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY AND SUITESPARSECONFIG_LIBRARY)
+# SimplicialLDLT (and says so at run time). Debian's libcholmod holds CHOLMOD's GPL-2+
+# Supernodal module, so a distributed binary linking it is GPL: ARAP_WITH_CHOLMOD=OFF builds
+# one that links only permissive code (see THIRD_PARTY_NOTICES.md).
+option(ARAP_WITH_CHOLMOD "Link SuiteSparse CHOLMOD when found (its Supernodal module is GPL-2+)" ON)
+if(ARAP_WITH_CHOLMOD)
+  find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+  find_library(CHOLMOD_LIBRARY cholmod)
+  find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig)
+endif()
+if(ARAP_WITH_CHOLMOD AND CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY AND SUITESPARSECONFIG_LIBRARY)
   add_library(cholmod_lib INTERFACE)
   target_include_directories(cholmod_lib SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
   target_link_libraries(cholmod_lib INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
@@ -22,7 +30,11 @@ if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY AND SUITESPARSECONFIG_LIBRARY)
   message(STATUS "CHOLMOD: ${CHOLMOD_LIBRARY}")
 else()
   set(ARAP_HAVE_CHOLMOD OFF)
-  message(WARNING "CHOLMOD not found: the solver falls back to Eigen's SimplicialLDLT")
+  if(ARAP_WITH_CHOLMOD)
+    message(WARNING "CHOLMOD not found: the solver falls back to Eigen's SimplicialLDLT")
+  else()
+    message(STATUS "CHOLMOD left out (ARAP_WITH_CHOLMOD=OFF): the solver uses Eigen's SimplicialLDLT")
+  endif()
 endif()
 
 find_package(Vulkan 1.3 COMPONENTS glslc)
