@@ -58,6 +58,7 @@ target_compile_options(arap_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
+include(Python)
 
 add_subdirectory(arap)
 add_subdirectory(engine)
@@ -70,3 +71,6 @@ if(ARAP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 add_subdirectory(fuzz)
+if(ARAP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

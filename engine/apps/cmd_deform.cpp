@@ -5,11 +5,10 @@
 #include <filesystem>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "arap/mesh_io.hpp"
 #include "commands.hpp"
 #include "deform_job.hpp"
+#include "deform_report.hpp"
 
 namespace app {
 
@@ -32,37 +31,6 @@ struct DeformArgs {
 bool writableMeshExtension(const std::filesystem::path& p) {
   const std::string ext = arap::lowerExtension(p);
   return ext == ".obj" || ext == ".ply";
-}
-
-std::string reportJson(const DeformResult& r) {
-  nlohmann::json doc = {{"scenario", r.scenario.name},
-                        {"mesh", r.meshPath.string()},
-                        {"vertices", r.model->rest.vertexCount()},
-                        {"faces", r.model->rest.faceCount()},
-                        {"free_vertices", r.freeVertices},
-                        {"energy_type", std::string(arap::toString(r.model->energyType))},
-                        {"weights", std::string(arap::toString(r.model->weightType))},
-                        {"backend", r.backend},
-                        {"backend_fallback", r.fallback},
-                        {"solver", r.solver},
-                        {"factorize_ms", r.factorizeMs},
-                        {"ordering", r.ordering},
-                        {"accel", std::string(arap::toString(r.acceleration))},
-                        {"accel_window", r.accelWindow},
-                        {"tolerance", r.tolerance},
-                        {"converged", r.converged},
-                        {"iterations", nlohmann::json::array()},
-                        {"energy", r.energy}};
-  for (const auto& it : r.iterations)
-    doc["iterations"].push_back({{"energy", it.energy},
-                                 {"ms", it.ms},
-                                 {"local_ms", it.localMs},
-                                 {"global_ms", it.globalMs},
-                                 {"accel_ms", it.accelMs},
-                                 {"accelerated", it.accelerated},
-                                 {"uphill", it.uphill},
-                                 {"residual", it.residual}});
-  return doc.dump(2) + "\n";
 }
 
 int runDeform(const DeformArgs& args) {
@@ -104,7 +72,7 @@ int runDeform(const DeformArgs& args) {
     if (!text) return badInput(text.error().message);
     outputs.push_back({args.output, std::move(*text)});
   }
-  if (!args.report.empty()) outputs.push_back({args.report, reportJson(*result)});
+  if (!args.report.empty()) outputs.push_back({args.report, reportJson(reportOf(*result))});
   if (auto w = arap::writeFilesAtomically(outputs); !w) return badInput(w.error().message);
   std::fprintf(stderr, "%s: %zu vertices (%zu free), %zu iterations, energy %.9g, %s, %s\n",
                printable(result->scenario.name).c_str(), result->model->rest.vertexCount(),

@@ -1,0 +1,31 @@
+# The Python module (python/): pybind11 and numpy for Debian's interpreter, /usr/bin/python3
+# (another python3 first on PATH, such as a pyenv one, has not Debian's numpy). It is left out of
+# sanitized and fuzz builds (a sanitized extension cannot load into an unsanitized interpreter)
+# and of builds without Vulkan (it renders and runs the GPU step through the engine).
+set(arap_python_default OFF)
+if(NOT ARAP_SANITIZE AND NOT ARAP_FUZZ AND ARAP_HAVE_VULKAN)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the module")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module NumPy)
+  if(Python3_FOUND AND Python3_NumPy_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 CONFIG)
+    if(pybind11_FOUND)
+      set(arap_python_default ON)
+    endif()
+  endif()
+  if(NOT arap_python_default)
+    message(STATUS "arap: no Python module (needs pybind11 and numpy for ${Python3_EXECUTABLE})")
+  endif()
+endif()
+option(ARAP_BUILD_PYTHON "Build the Python module (python/)" ${arap_python_default})
+if(ARAP_BUILD_PYTHON AND NOT arap_python_default)
+  message(FATAL_ERROR "ARAP_BUILD_PYTHON needs Vulkan, pybind11 and numpy, and no sanitizer")
+endif()
+if(ARAP_BUILD_PYTHON)
+  # The static libraries are linked into the extension, a shared object. Without semantic
+  # interposition the compiler still inlines and calls directly within the libraries.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
