@@ -19,13 +19,13 @@
 
 #include "arap/trace.hpp"
 #include "parallel.hpp"
+#include "thread_settings.hpp"
 
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #ifdef ARAP_HAVE_CHOLMOD
 #include <cholmod.h>
-#include <dlfcn.h>
 #endif
 
 namespace arap {
@@ -88,6 +88,7 @@ struct LowerColumns {
   }
 };
 
+#ifdef ARAP_HAVE_CHOLMOD  // for the factorization in halves and its ordering
 // The principal submatrix of `a` on `selected` (indices of `a`), renumbered in that order:
 // entry (r, c) of `a` with both selected lands at (max, min) of their new positions. Rows come
 // out unsorted. `position` is scratch of a.n entries, all −1, and is left so.
@@ -122,6 +123,7 @@ LowerColumns principal(const LowerColumns& a, std::span<const std::int32_t> sele
   for (const std::int32_t v : selected) position[static_cast<std::size_t>(v)] = -1;
   return out;
 }
+#endif
 
 std::string describeComponent(const Topology& t, std::uint32_t component) {
   std::size_t count = 0;
@@ -159,28 +161,7 @@ cholmod_sparse viewOf(const LowerColumns& a, bool patternOnly) {
   return s;
 }
 
-// Debian's CHOLMOD opens an OpenMP parallel region (with a fixed thread count, so
-// OMP_NUM_THREADS does not reach it) around small scatter loops of every supernode of a
-// supernodal factorization. On igea (134k vertices, 12k supernodes) the wake-ups and futex
-// calls of those regions cost a fifth of the factorization: 750 → 595 ms on 2 cores with them
-// serialized. Nothing else here uses OpenMP, so make every OpenMP region inactive, once,
-// through the runtime CHOLMOD loaded. Its BLAS, OpenBLAS's pthread build, hands large calls to
-// threads that spin (sched_yield) between calls: a whole factorization of igea is no faster
-// with them (430–506 against 433–489 ms with one BLAS thread), and beside the two halves of
-// a Halves factorization they took the halves from 283–403 to 600–750 ms. So BLAS runs on the
-// calling thread too. A CHOLMOD without OpenMP, or another BLAS, lacks these entry points and
-// nothing happens.
-void keepCholmodOnItsThread() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    using SetInt = void (*)(int);
-    if (void* f = dlsym(RTLD_DEFAULT, "omp_set_max_active_levels")) reinterpret_cast<SetInt>(f)(0);
-    if (void* f = dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) reinterpret_cast<SetInt>(f)(1);
-  });
-}
-
 void startQuiet(cholmod_common& c) {
-  keepCholmodOnItsThread();
   cholmod_start(&c);
   c.print = 0;  // failures are reported through our own messages
   c.error_handler = nullptr;
@@ -363,6 +344,7 @@ class HalvesSystem final : public System {
     const std::size_t s = separator_.size();
     std::array<Result<void>, 2> done{};
     detail::ThreadPool::shared().forChunks(2, 1, [&](std::int64_t h, std::int64_t, unsigned) {
+      const detail::CholmodThreadScope threads;  // a worker's own OpenMP setting
       done[static_cast<std::size_t>(h)] = factorHalf(a, parts, static_cast<std::size_t>(h), kind);
     });
     for (const auto& r : done)
@@ -605,6 +587,8 @@ class EigenSystem final : public System {
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> solver_;
 };
 
+#ifdef ARAP_HAVE_CHOLMOD  // the ordering and the cut are CHOLMOD's
+
 // L's lower triangle over all vertices (pattern only matters), for ordering.
 LowerColumns fullLaplacianPattern(const Topology& t) {
   LowerColumns a;
@@ -674,6 +658,7 @@ std::vector<std::int32_t> orderHalves(const LowerColumns& pattern,
     members[part[v]].push_back(static_cast<std::int32_t>(v));
   std::array<bool, 2> ok{};
   detail::ThreadPool::shared().forChunks(2, 1, [&](std::int64_t h, std::int64_t, unsigned) {
+    const detail::CholmodThreadScope threads;
     auto& half = members[static_cast<std::size_t>(h)];
     std::vector<std::int32_t> position(pattern.n, -1);
     const LowerColumns sub = principal(pattern, half, position);
@@ -694,6 +679,8 @@ std::vector<std::int32_t> orderHalves(const LowerColumns& pattern,
   return order;
 }
 
+#endif  // ARAP_HAVE_CHOLMOD
+
 }  // namespace
 
 std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, OrderingMethod method) {
@@ -701,6 +688,7 @@ std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, Ordering
   auto ordering = std::make_shared<Ordering>();
   ordering->method = "none";
 #ifdef ARAP_HAVE_CHOLMOD
+  const detail::CholmodThreadScope threads;
   const auto start = std::chrono::steady_clock::now();
   const LowerColumns a = fullLaplacianPattern(model.topology);
   if (a.n == 0) return ordering;
@@ -725,10 +713,6 @@ std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, Ordering
       ordering->method = "halves+amd";
       done = true;
     }
-  }
-  if (method == OrderingMethod::Metis) {
-    done = cholmod_metis(&view, nullptr, 0, 1, order.data(), &common) != 0;
-    if (done) ordering->method = "metis";
   }
   if (!done && cholmod_amd(&view, nullptr, 0, order.data(), &common)) {
     done = true;
@@ -866,6 +850,7 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
 
 #ifdef ARAP_HAVE_CHOLMOD
   if (kind != SolverKind::Eigen) {
+    const detail::CholmodThreadScope threads;
     // An ordering computed here counts in factorizeMs (measured from `start`).
     const bool orderHere = !ordering;
     if (orderHere) ordering = computeOrdering(model);

@@ -21,16 +21,15 @@ enum class SolverKind { Auto, Cholmod, CholmodSimplicial, Eigen };
 /// Fill-reducing orderings. Halves cuts the mesh in two by a plane, orders each half with AMD
 /// (the two in parallel) and puts the separator between them last, so that a System can factor
 /// the two halves on two cores (see System::build). Auto takes Halves from 40k vertices and AMD
-/// below; METIS's nested dissection leaves less fill but takes longer to compute (see
-/// computeOrdering for the measurements behind these choices).
-enum class OrderingMethod { Auto, Amd, Metis, Halves };
+/// below (see computeOrdering for the measurements behind these choices).
+enum class OrderingMethod { Auto, Amd, Halves };
 
 /// A fill-reducing ordering of the whole mesh's Laplacian, computed once per mesh (and choice
 /// of weights): every System of the mesh restricts it to its free vertices instead of ordering
 /// again, so a change of constraints pays only for the symbolic and numeric factorization.
 struct Ordering {
   std::vector<std::int32_t> order;  // #V: the vertices in elimination order (empty: none)
-  std::string method;               // "metis", "amd", "halves+amd" or "none"
+  std::string method;               // "amd", "halves+amd" or "none"
   double ms = 0;                    // time it took
   // Halves only (empty otherwise), per vertex: 0 or 1 for the half it is in, 2 for the
   // separator. `order` then lists half 0, half 1 and the separator, in that order.
