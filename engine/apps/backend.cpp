@@ -1,6 +1,7 @@
 #include "backend.hpp"
 
 #ifdef ARAP_WITH_GPU
+#include "engine/gpu/backend_policy.hpp"
 #include "engine/gpu/context.hpp"
 #include "engine/gpu/gpu_local_step.hpp"
 #endif
@@ -18,16 +19,9 @@ arap::Result<BackendChoice> makeLocalStep(Backend backend, const arap::ArapModel
     if (backend == Backend::Gpu) return context.error();
     return BackendChoice{arap::makeCpuLocalStep(model), "cpu", context.error().message};
   }
-  // A CPU device (lavapipe) runs the shaders on the same cores as the CPU step, and on this
-  // project's meshes it is not the faster of the two (gpu_bench measures both): auto keeps the
-  // GPU step for a real GPU.
-  const auto type = context.value()->properties().deviceType;
-  const bool gpuDevice = type == vk::PhysicalDeviceType::eDiscreteGpu ||
-                         type == vk::PhysicalDeviceType::eIntegratedGpu;
-  if (backend == Backend::Auto && !gpuDevice)
-    return BackendChoice{
-        arap::makeCpuLocalStep(model), "cpu",
-        context.value()->deviceName() + " runs on the CPU, where the CPU step is faster"};
+  if (backend == Backend::Auto)
+    if (std::string refusal = engine::gpu::autoBackendRefusal(*context.value()); !refusal.empty())
+      return BackendChoice{arap::makeCpuLocalStep(model), "cpu", std::move(refusal)};
   auto gpu = engine::GpuLocalStep::create(std::move(context.value()), model);
   if (gpu.ok()) return BackendChoice{std::move(gpu.value()), "gpu", ""};
   if (backend == Backend::Gpu) return gpu.error();

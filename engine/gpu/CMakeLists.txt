@@ -5,7 +5,8 @@ add_library(arap_gpu STATIC
   pipeline.cpp
   timestamps.cpp
   device_mesh.cpp
-  gpu_local_step.cpp)
+  gpu_local_step.cpp
+  backend_policy.cpp)
 target_include_directories(arap_gpu PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(arap_gpu PUBLIC arap_core Vulkan::Vulkan PRIVATE arap_warnings)
 # vulkan_raii.hpp dominates the compile time of every file that includes it.

@@ -113,8 +113,8 @@ struct Renderer::Impl {
 };
 
 struct RenderMesh::Impl {
-  // render_mesh.cpp; `borrowed` null: a device mesh of its own.
-  Impl(const Renderer& renderer, const arap::Mesh& rest, gpu::DeviceMesh* borrowed);
+  // render_mesh.cpp.
+  Impl(const Renderer& renderer, const arap::Mesh& rest);
 
   /// The normals shader's descriptor set reading `positions` (made once per buffer).
   vk::DescriptorSet normalsSet(vk::Buffer positions);
@@ -133,14 +133,14 @@ struct RenderMesh::Impl {
   bool inward = false;
   Bounds restBounds;
 
-  std::unique_ptr<gpu::DeviceMesh> ownedMesh;  // null when the device mesh is borrowed
+  std::unique_ptr<gpu::DeviceMesh> ownedMesh;  // held by pointer: declared in engine/gpu
   gpu::DeviceMesh& mesh;                       // positions, triangles, face lists and normals
   const gpu::Buffer& triangles;  // mesh's #F × 3 uint32: index buffer and normals input
   const gpu::Buffer& normals;    // mesh's #V × 3 float, written by the normals shader
   gpu::Buffer flags;             // #V uint32
   gpu::Buffer restPositions;     // #V × 3 float
   gpu::Buffer edges;             // #E × 2 uint32, both wireframes' index buffer
-  vk::Buffer drawPositions;      // the buffer drawn: the mesh's positions, or the caller's
+  vk::Buffer drawPositions;      // the buffer drawn: the device mesh's positions
   // The normals buffer holds the normals of this publish of the mesh's positions (0: none);
   // a caller's buffer may change without a word, so its normals are made every frame.
   std::uint64_t normalsOfVersion = 0;

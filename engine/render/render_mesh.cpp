@@ -25,7 +25,7 @@ static_assert(std::uint32_t(VertexFlag::Free) == shader::kFlagFree &&
               std::uint32_t(VertexFlag::Region) == shader::kFlagRegion);
 static_assert(sizeof(VertexFlag) == sizeof(std::uint32_t));
 
-// Sets of the normals shader a mesh can hold: its own positions and a few external buffers.
+// Sets of the normals shader a mesh can hold, one per positions buffer it has drawn from.
 constexpr std::uint32_t kMaxPositionSources = 8;
 
 template <class T>
@@ -44,17 +44,15 @@ std::vector<float> toFloats(const arap::Positions& p, const Eigen::Vector3d& ori
 
 }  // namespace
 
-RenderMesh::Impl::Impl(const Renderer& r, const arap::Mesh& rest, gpu::DeviceMesh* borrowed)
+RenderMesh::Impl::Impl(const Renderer& r, const arap::Mesh& rest)
     : context(r.context()),
       renderer(r.impl()),
       vertexCount(std::uint32_t(rest.vertexCount())),
       triangleCount(std::uint32_t(rest.faceCount())),
       restBounds(boundsOf(rest.positions)),
-      ownedMesh(borrowed
-                    ? nullptr
-                    : std::make_unique<gpu::DeviceMesh>(
-                          context, rest, arap::buildTopology(rest.vertexCount(), rest.triangles))),
-      mesh(borrowed ? *borrowed : *ownedMesh),
+      ownedMesh(std::make_unique<gpu::DeviceMesh>(
+          context, rest, arap::buildTopology(rest.vertexCount(), rest.triangles))),
+      mesh(*ownedMesh),
       triangles(mesh.triangles()),
       normals(mesh.normals()),
       flags(makeFilled(context, std::vector<std::uint32_t>(vertexCount, shader::kFlagFree),
@@ -162,10 +160,7 @@ vk::DescriptorSet RenderMesh::Impl::normalsSet(vk::Buffer source) {
 }
 
 RenderMesh::RenderMesh(const Renderer& renderer, const arap::Mesh& rest)
-    : impl_(std::make_unique<Impl>(renderer, rest, nullptr)) {}
-
-RenderMesh::RenderMesh(const Renderer& renderer, const arap::Mesh& rest, gpu::DeviceMesh& mesh)
-    : impl_(std::make_unique<Impl>(renderer, rest, &mesh)) {}
+    : impl_(std::make_unique<Impl>(renderer, rest)) {}
 
 RenderMesh::~RenderMesh() = default;
 
@@ -173,10 +168,6 @@ void RenderMesh::setPositions(const arap::Positions& positions) {
   assert(std::uint32_t(positions.rows()) == impl_->vertexCount);
   impl_->mesh.publish(positions);
   impl_->drawPositions = impl_->mesh.positions().handle();
-}
-
-void RenderMesh::usePositionsBuffer(vk::Buffer buffer) {
-  impl_->drawPositions = buffer ? buffer : impl_->mesh.positions().handle();
 }
 
 gpu::DeviceMesh& RenderMesh::deviceMesh() const {

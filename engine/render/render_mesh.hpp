@@ -1,7 +1,7 @@
 #pragma once
-// One mesh as the renderer draws it: a gpu::DeviceMesh (positions, triangles, face lists and
-// normals; borrowed from the caller, or its own), and what only drawing needs: per-vertex flags
-// and the rest pose with its edges (wireframe).
+// One mesh as the renderer draws it: a gpu::DeviceMesh of its own (positions, triangles, face
+// lists and normals, which a GPU local step may borrow), and what only drawing needs: per-vertex
+// flags and the rest pose with its edges (wireframe).
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -27,8 +27,6 @@ class RenderMesh {
   /// With a device mesh of its own, made from `rest`: the positions start at the rest pose and
   /// every flag at kFlagFree. The mesh must be valid (indices in range).
   RenderMesh(const Renderer& renderer, const arap::Mesh& rest);
-  /// Drawing `mesh` (made from `rest` on the renderer's context), which must outlive this.
-  RenderMesh(const Renderer& renderer, const arap::Mesh& rest, gpu::DeviceMesh& mesh);
   ~RenderMesh();
   RenderMesh(const RenderMesh&) = delete;
   RenderMesh& operator=(const RenderMesh&) = delete;
@@ -36,10 +34,6 @@ class RenderMesh {
   /// Publishes #V by 3 positions into the device mesh (gpu::DeviceMesh::publish, whose rules
   /// apply: no frame that reads them may be in flight) and draws them.
   void setPositions(const arap::Positions& positions);
-  /// Draws from `buffer` instead (#V × 3 floats, tightly packed, with vertex-buffer,
-  /// storage-buffer and uniform-texel-buffer usage) without copying. A null handle goes back
-  /// to the device mesh's.
-  void usePositionsBuffer(vk::Buffer buffer);
   /// The device mesh drawn (e.g. for a GPU local step to borrow).
   gpu::DeviceMesh& deviceMesh() const;
   /// #V flags; drawn as clay (free), blue (fixed), orange (handle), green (region).

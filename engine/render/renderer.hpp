@@ -105,10 +105,10 @@ class Renderer {
 
   /// Records one frame into `cmd` (outside any render pass): normals, scene, SSAO, blur and the
   /// final pass into `output`, with `overlay` recorded inside the final pass after the
-  /// composite. Positions drawn: the mesh's current source (RenderMesh::setPositions or
-  /// usePositionsBuffer); writes to it by compute or transfer earlier in the same queue are
-  /// made visible here. When the output's size differs from the last frame's, the internal
-  /// attachments are recreated (after waiting for the device to go idle).
+  /// composite. Positions drawn: the mesh's device mesh (RenderMesh::setPositions); writes to
+  /// it by compute or transfer earlier in the same queue are made visible here. When the output's
+  /// size differs from the last frame's, the internal attachments are recreated (after waiting for
+  /// the device to go idle).
   void record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh,
               const FrameSettings& settings, const OutputTarget& output,
               std::uint32_t frameSlot = 0, const OverlayRecorder& overlay = {});

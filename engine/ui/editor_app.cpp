@@ -1,6 +1,7 @@
 #include "engine/ui/editor_app.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
 #define GLFW_INCLUDE_VULKAN
@@ -8,6 +9,7 @@
 #include <imgui.h>
 
 #include "arap/trace.hpp"
+#include "engine/gpu/backend_policy.hpp"
 
 namespace engine::ui {
 
@@ -63,6 +65,10 @@ arap::Result<void> EditorApp::init() {
   if (!presenter) return presenter.error();
   presenter_ = std::move(presenter.value());
 
+  // Ctrl+S saves an opened scenario back where it came from, as for one opened later.
+  if (doc->constraints && !options_.input.empty())
+    std::snprintf(panels_.scenarioPath, sizeof panels_.scenarioPath, "%s",
+                  std::filesystem::absolute(options_.input).string().c_str());
   // The mesh on the device first: a GPU local step made by the session works on it.
   renderMesh_ = std::make_unique<render::RenderMesh>(presenter_->renderer(), doc->mesh);
   if (auto r = session_.open(std::move(*doc), options_.backend); !r) {
@@ -91,7 +97,12 @@ arap::Result<void> EditorApp::init() {
 arap::Result<std::unique_ptr<arap::LocalStep>> EditorApp::makeLocalStep(
     const arap::ArapModel& model, const std::string& backend) {
   gpuStep_ = nullptr;
-  if (backend == "gpu" || backend == "auto") {
+  // `auto` as the command-line tools have it (engine/gpu/backend_policy.hpp).
+  const std::string refusal =
+      backend == "auto" ? gpu::autoBackendRefusal(presenter_->context()) : std::string();
+  if (!refusal.empty())
+    std::fprintf(stderr, "edit: backend auto: %s; using the CPU local step\n", refusal.c_str());
+  if (backend == "gpu" || (backend == "auto" && refusal.empty())) {
     // Borrowing the drawn mesh's triangles and face lists (made before the session's step,
     // from the same mesh), instead of uploading them a second time.
     auto gpu = GpuLocalStep::create(presenter_->context(), model,

@@ -113,8 +113,10 @@ class EditorApp final : public ToolHost {
  private:
   arap::Result<std::unique_ptr<arap::LocalStep>> makeLocalStep(const arap::ArapModel& model,
                                                                const std::string& backend);
-  /// Around a change of the session's local step: the mesh stops drawing from the GPU step's
-  /// buffer before it goes, and draws from the new one after.
+  /// Around a change of the session's local step (a mesh opened, another backend): detachStep
+  /// waits for the device to finish every frame that may still use the old step's buffers and
+  /// drops the distortion map's step made for the old mesh; attachStep marks the pose and the
+  /// flags for upload and names the new step in the profile.
   void detachStep();
   void attachStep();
   arap::Result<void> createWindow();

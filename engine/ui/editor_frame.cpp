@@ -184,6 +184,10 @@ bool EditorApp::frame() {
     lastStep_ = step;
     poseDirty_ = true;
   }
+  if (step.convergeEnded)  // the toolbox's Converge, run while these frames kept coming
+    setStatus(session_.solver().converged()
+                  ? "converged after " + std::to_string(step.iterations) + " iterations"
+                  : "converge stopped: " + session_.solver().status());
   sample.localMs = step.localMs;
   sample.solveMs = step.solveMs;
   sample.iterations = step.iterations;

@@ -1,5 +1,5 @@
 // The editor's Dear ImGui panels. The layout follows the window, leaving the centre free:
-//   toolbox   left column, c = clamp(0.18 w, 170, 230) px wide, as tall as its content
+//   toolbox   left column, c = clamp(0.18 w, 200, 230) px wide, as tall as its content
 //   tutorial  top strip between the columns, translucent, clicks pass through
 //   profiler  right column, c wide; starts collapsed to its title bar when w < 900
 //   status    bottom line: the vertex under the cursor and what last happened; clicks pass
@@ -51,7 +51,8 @@ void drawSparsity(const arap::SparsityImage& image, float side) {
 }
 
 constexpr ImGuiWindowFlags kFixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize;
-constexpr float kNarrow = 900.0f;  // below this width the profiler starts collapsed
+constexpr float kNarrow = 900.0f;            // below this width the profiler starts collapsed
+constexpr double kConvergeTolerance = 1e-9;  // the Converge button's stopping rule
 
 float columnWidth(float windowWidth) {
   return std::clamp(0.18f * windowWidth, 200.0f, 230.0f);
@@ -161,6 +162,10 @@ void EditorApp::drawPanels() {
                     ImGuiWindowFlags_NoScrollbar);
   if (session_.solver().rebuilding())
     ImGui::TextColored({1.0f, 0.8f, 0.3f, 1.0f}, "rebuilding factor%s", ellipsis);
+  else if (session_.solver().converging())
+    ImGui::TextColored({0.5f, 0.8f, 1.0f, 1.0f}, "converging: iteration %d, residual %.1e of %.0e",
+                       session_.solver().iterations(), session_.solver().residual(),
+                       session_.solver().convergeTolerance());
   else if (session_.solver().converged())
     ImGui::TextWrapped("converged after %d iterations", session_.solver().iterations());
   else if (session_.solver().following())
@@ -200,12 +205,18 @@ void EditorApp::drawPanels() {
   ImGui::EndDisabled();
   flow("Home (F)");
   if (button("Home (F)")) homeView();
+  // Converges on the session's thread while frames keep coming (the solver state box shows
+  // how far it is); a second press stops it.
   if (button("Converge")) {
-    lastStep_ = session_.solver().converge(1e-9);
-    poseDirty_ = true;
-    setStatus(lastStep_.iterations > 0
-                  ? "converged after " + std::to_string(lastStep_.iterations) + " iterations"
-                  : "nothing to converge: " + session_.solver().status());
+    SolverDriver& solver = session_.solver();
+    if (solver.converging()) {
+      solver.stopConverge();
+      setStatus("converge stopped after " + std::to_string(solver.iterations()) + " iterations");
+    } else {
+      solver.startConverge(kConvergeTolerance);
+      setStatus(solver.converging() ? std::string("converging") + ellipsis
+                                    : "nothing to converge: " + solver.status());
+    }
   }
   flow("Reset pose");
   if (button("Reset pose")) {

@@ -16,6 +16,7 @@ SolverDriver::SolverDriver(const arap::ArapModel& model, arap::LocalStep& local,
 SolverDriver::~SolverDriver() = default;
 
 void SolverDriver::setConstraints(const arap::Constraints& constraints) {
+  stopConverge();
   wanted_ = constraints;
   auto mask = constraints.constrainedMask(model_.rest.vertexCount());
   const bool newSet = mask != wantedMask_;
@@ -31,6 +32,7 @@ void SolverDriver::setConstraints(const arap::Constraints& constraints) {
 }
 
 void SolverDriver::restorePose(const arap::Positions& pose) {
+  stopConverge();
   auto shown = std::make_shared<arap::Positions>(pose);
   if (anyConstraint_) wanted_.applyTargets(model_.rest.positions, *shown);
   pose_ = std::move(shown);
@@ -65,12 +67,36 @@ StepStats SolverDriver::update() {
     stats.notice = snapshot_.fallback;
     fallbackSaid_ = true;
   }
+  // Idle having taken in the converge's options: converged under its tolerance, at its
+  // iteration limit, or refused.
+  if (converging_ && snapshot_.change >= convergeChange_ && snapshot_.idle) {
+    stopConverge();
+    stats.convergeEnded = true;
+    stats.iterations = snapshot_.iterations;
+  }
   return stats;
+}
+
+void SolverDriver::startConverge(double tolerance, int maxIterations) {
+  if (!anyConstraint_) return;
+  arap::SessionOptions once = options_;
+  once.deformer.tolerance = tolerance;
+  once.maxIterations = maxIterations;
+  convergeChange_ = session_->setOptions(once);
+  convergeTolerance_ = tolerance;
+  converging_ = true;
+}
+
+void SolverDriver::stopConverge() {
+  if (!converging_) return;
+  converging_ = false;
+  session_->setOptions(options_);  // the session's own rule again (it stops at once if met)
 }
 
 StepStats SolverDriver::converge(double tolerance, int maxIterations) {
   StepStats stats;
   if (!anyConstraint_) return stats;
+  converging_ = false;  // this one supersedes a converge in progress
   arap::SessionOptions once = options_;
   once.deformer.tolerance = tolerance;
   once.maxIterations = maxIterations;
@@ -90,12 +116,14 @@ StepStats SolverDriver::converge(double tolerance, int maxIterations) {
 
 void SolverDriver::setTolerance(double tolerance) {
   if (tolerance == options_.deformer.tolerance) return;
+  converging_ = false;
   options_.deformer.tolerance = tolerance;
   session_->setOptions(options_);
 }
 
 void SolverDriver::setAcceleration(arap::Acceleration acceleration) {
   if (acceleration == options_.deformer.acceleration) return;
+  converging_ = false;
   options_.deformer.acceleration = acceleration;
   session_->setOptions(options_);
 }

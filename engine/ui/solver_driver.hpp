@@ -24,6 +24,8 @@ struct StepStats {
   /// Said once, by the first update() after the local step failed and the CPU one took over
   /// (see arap::SessionSnapshot::fallback): for the status line. Empty otherwise.
   std::string notice;
+  /// The update() on which a converge begun by startConverge() ended (the session idle again).
+  bool convergeEnded = false;
 };
 
 class SolverDriver {
@@ -51,6 +53,20 @@ class SolverDriver {
   /// `maxIterations` since the last change, when > 0), then goes back to the session's own
   /// tolerance. For the toolbox's Converge button and the `converge` replay event.
   StepStats converge(double tolerance, int maxIterations = 0);
+  /// The same without waiting, for the toolbox's Converge button: the session converges on its
+  /// own thread while frames keep coming, and the update() that finds it idle under the new
+  /// rule ends it (StepStats::convergeEnded) and goes back to the session's own tolerance. An
+  /// edit (constraints, a pose), a new tolerance or acceleration, or stopConverge() ends it
+  /// early.
+  void startConverge(double tolerance, int maxIterations = 0);
+  void stopConverge();
+  /// A converge begun by startConverge() is running.
+  bool converging() const { return converging_; }
+  /// Its tolerance while it runs.
+  double convergeTolerance() const { return convergeTolerance_; }
+  /// The latest iteration's residual (RMS ‖G(x) − x‖ over the bounding-box diagonal), which
+  /// the stopping rule compares with the tolerance.
+  double residual() const { return snapshot_.last.residual; }
   /// The stopping rule's tolerance for the solve (see arap/convergence.hpp).
   void setTolerance(double tolerance);
   double tolerance() const { return options_.deformer.tolerance; }
@@ -88,6 +104,9 @@ class SolverDriver {
   std::uint64_t poseChange_ = 0;   // ... of our last restorePose or resetPose
   std::uint64_t lastVersion_ = 0;  // snapshot version of the last update()
   bool fallbackSaid_ = false;      // an update() has returned the fallback's notice
+  bool converging_ = false;        // startConverge() is running
+  std::uint64_t convergeChange_ = 0;  // the session's number of its options change
+  double convergeTolerance_ = 0;
 };
 
 }  // namespace engine::ui

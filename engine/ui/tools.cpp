@@ -66,6 +66,11 @@ void ToolController::onKey(int key, int action, int mods) {
       if (mode_ == ToolMode::MoveHandle || mode_ == ToolMode::HandleBox ||
           mode_ == ToolMode::BrushStroke)
         return;
+      // A gizmo drag in progress ends here, as its release would have ended it: committed, so
+      // that it can be undone.
+      if (mode_ == ToolMode::GizmoMove || mode_ == ToolMode::GizmoTurn ||
+          mode_ == ToolMode::GizmoRing)
+        finishDrag();
       mode_ = ToolMode::Lasso;
       lasso_.clear();
       lassoMods_ = mods | (shiftHeld_ ? kModShift : 0) | (controlHeld_ ? kModControl : 0);
@@ -348,12 +353,16 @@ void ToolController::onMouseButton(int button, int action, int mods) {
     finishHandleBox();
   } else if (mode_ == ToolMode::MoveHandle || mode_ == ToolMode::GizmoMove ||
              mode_ == ToolMode::GizmoTurn || mode_ == ToolMode::GizmoRing) {
-    const char* name = mode_ == ToolMode::GizmoTurn || mode_ == ToolMode::GizmoRing ? "turn handle"
-                                                                                    : "move handle";
-    mode_ = ToolMode::Idle;
-    gizmoAxis_ = -1;
-    if (!(host_.state() == before_)) host_.commit(name, before_, poseBefore_);
+    finishDrag();
   }
+}
+
+void ToolController::finishDrag() {
+  const char* name =
+      mode_ == ToolMode::GizmoTurn || mode_ == ToolMode::GizmoRing ? "turn handle" : "move handle";
+  mode_ = ToolMode::Idle;
+  gizmoAxis_ = -1;
+  if (!(host_.state() == before_)) host_.commit(name, before_, poseBefore_);
 }
 
 void ToolController::onCursor(double x, double y) {

@@ -133,6 +133,8 @@ class ToolController {
   enum class CameraDrag { None, Orbit, Pan };
   void closeLasso(int mods);
   void finishHandleBox();
+  /// Ends a handle or gizmo drag: back to Idle, the drag committed when it changed anything.
+  void finishDrag();
   bool beginMove();
   bool beginGizmo(int mods);
   void dragGizmo();

@@ -160,19 +160,6 @@ TEST_F(RenderTest, FramesOfEverySortAreValidationClean) {
       const RgbaImage image = renderToImage(renderer, mesh, settings, target);
       EXPECT_EQ(image.pixels.size(), std::size_t(w) * h * 4);
     }
-    // Drawing from an external positions buffer (as the GPU local step's is drawn).
-    gpu::Buffer external(*context_, 12 * vk::DeviceSize(d.rest.vertexCount()),
-                         vk::BufferUsageFlagBits::eVertexBuffer |
-                             vk::BufferUsageFlagBits::eStorageBuffer |
-                             vk::BufferUsageFlagBits::eUniformTexelBuffer,
-                         gpu::MemoryIntent::DeviceLocal);
-    std::vector<float> rest;
-    for (Eigen::Index i = 0; i < d.rest.positions.size(); ++i)
-      rest.push_back(float(d.rest.positions.data()[i]));
-    external.upload(*context_, std::span<const float>(rest));
-    mesh.usePositionsBuffer(external.handle());
-    (void)renderToImage(renderer, mesh, settings, target);
-    mesh.usePositionsBuffer({});
   }
   const PassTimes& t = renderer.lastPassTimes();
   EXPECT_GT(t.scene, 0.0);

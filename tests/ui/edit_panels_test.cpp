@@ -169,6 +169,51 @@ TEST(EditPanels, ADroppedScenarioOpensAndCtrlSSavesIt) {
   EXPECT_NE(r.err.find("saved " + (dir / "small.json").string()), std::string::npos) << r.err;
 }
 
+// A scenario named on the command line is where Ctrl+S writes, not ./edited.json.
+TEST(EditPanels, CtrlSSavesTheScenarioOpenedOnTheCommandLine) {
+  test::TempDir dir;
+  const arap::Mesh small = arap::makeTube(16, 8);
+  ASSERT_TRUE(arap::writeMesh(dir / "small.obj", small));
+  arap::Scenario bend = arap::makeBendScenario(small);
+  bend.mesh = "small.obj";
+  test::writeText(dir / "small.json", arap::toJson(bend));
+  ASSERT_NE(test::readText(dir / "small.json").find("\"iterations\""), std::string::npos);
+  const bool editedBefore = std::filesystem::exists("edited.json");
+  ScriptBuilder s;
+  s.frame += 2;
+  s.key("S", "press", {"control"});
+  s.key("S", "release", {"control"});
+  s.frame += 2;
+  s.quit();
+  RUN_REPLAY(r, dir, s, 640, 480, "'" + (dir / "small.json").string() + "'");
+  EXPECT_NE(r.err.find("saved " + (dir / "small.json").string()), std::string::npos) << r.err;
+  // Rewritten as the editor writes a scenario (without the shared files' "iterations").
+  const std::string text = test::readText(dir / "small.json");
+  EXPECT_EQ(text.find("\"iterations\""), std::string::npos) << text;
+  auto again = arap::loadScenario(dir / "small.json");
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(again->constraints.fixed, bend.constraints.fixed);
+  if (!editedBefore) EXPECT_FALSE(std::filesystem::exists("edited.json"));
+}
+
+// `--backend auto` follows the command-line tools' policy (engine/gpu/backend_policy.hpp): the
+// GPU step on a discrete or integrated GPU only, so on lavapipe (a CPU device) the CPU step.
+TEST(EditPanels, BackendAutoTakesTheCpuStepOnACpuDevice) {
+  test::TempDir dir;
+  ScriptBuilder s;
+  s.frame += 2;
+  s.quit();
+  RUN_REPLAY(r, dir, s, 640, 480,
+             "--backend auto --profile '" + (dir / "profile.json").string() + "'");
+  const auto profile = nlohmann::json::parse(test::readText(dir / "profile.json"));
+  const std::string device = profile["device"].get<std::string>();
+  const std::string backend = profile["backend"].get<std::string>();
+  if (device.find("llvmpipe") == std::string::npos)
+    GTEST_SKIP() << "not on lavapipe (" << device << "): auto may take the GPU step";
+  EXPECT_EQ(backend, "cpu") << device;
+  EXPECT_NE(r.err.find("backend auto: " + device + " runs on the CPU"), std::string::npos) << r.err;
+}
+
 /// Pixels that differ from the background picture by more than a little, and how many of
 /// them touch the image's border.
 struct Coverage {

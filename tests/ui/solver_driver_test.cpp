@@ -1,8 +1,12 @@
 // The solver driver: the editor's view of the solving session. Refactors only when the
 // constrained set changes, shows a restored pose at once, drops overtaken builds, reports a
 // refused system, converges on its own thread, and keeps every edit when the local step fails.
+#include <chrono>
+#include <condition_variable>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -119,6 +123,96 @@ TEST(SolverDriver, UpdateNeverBlocksAndTheWorkerStopsWhenConverged) {
   const int iterations = driver.iterations();
   for (int frame = 0; frame < 20; ++frame) EXPECT_EQ(driver.update().iterations, 0);
   EXPECT_EQ(driver.iterations(), iterations);
+}
+
+// A local step that holds every fit at a gate while the test keeps it closed, so that the test
+// knows the worker is busy.
+class GatedStep final : public arap::LocalStep {
+ public:
+  explicit GatedStep(arap::LocalStep& inner) : inner_(inner) {}
+  std::string name() const override { return inner_.name(); }
+  void fit(const arap::Positions& current, const arap::FitRequest& out) override {
+    {
+      std::unique_lock lock(mutex_);
+      ++held_;
+      changed_.notify_all();
+      changed_.wait(lock, [&] { return open_; });
+      --held_;
+    }
+    inner_.fit(current, out);
+  }
+  void setOpen(bool open) {
+    std::lock_guard lock(mutex_);
+    open_ = open;
+    changed_.notify_all();
+  }
+  /// Whether a fit is held at the gate within a minute (a guard against hanging, not a timing).
+  bool waitUntilHeld() {
+    std::unique_lock lock(mutex_);
+    return changed_.wait_for(lock, std::chrono::minutes(1), [&] { return held_ > 0; });
+  }
+
+ private:
+  arap::LocalStep& inner_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  bool open_ = true;
+  int held_ = 0;
+};
+
+// The toolbox's Converge: started, it returns while the worker iterates, frames' updates keep
+// returning, and the update that finds the session idle ends it and restores the tolerance.
+TEST(SolverDriver, StartConvergeReturnsAndFramesKeepComingUntilItEnds) {
+  Fixture f;
+  GatedStep gated(*f.local);
+  SolverDriver driver(f.model, gated);
+  const double ownTolerance = driver.tolerance();
+  driver.setConstraints(f.bend(0.2));
+  driver.converge(ownTolerance);
+  ASSERT_TRUE(driver.converged());
+  const int before = driver.iterations();
+
+  gated.setOpen(false);
+  driver.startConverge(1e-11);
+  EXPECT_TRUE(driver.converging());
+  EXPECT_EQ(driver.convergeTolerance(), 1e-11);
+  ASSERT_TRUE(gated.waitUntilHeld());  // the worker is inside an iteration and stays there
+  for (int frame = 0; frame < 5; ++frame) EXPECT_FALSE(driver.update().convergeEnded);
+  EXPECT_TRUE(driver.converging());
+
+  gated.setOpen(true);
+  bool ended = false;
+  for (int frame = 0; frame < 1000000 && !ended; ++frame) {
+    ended = driver.update().convergeEnded;
+    if (!ended) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  ASSERT_TRUE(ended);
+  EXPECT_FALSE(driver.converging());
+  EXPECT_TRUE(driver.converged());
+  EXPECT_GT(driver.iterations(), before);
+  EXPECT_EQ(driver.tolerance(), ownTolerance);
+  EXPECT_FALSE(driver.update().convergeEnded);  // said once
+}
+
+// An edit during a converge ends it: the session's own rule applies to the new constraints.
+TEST(SolverDriver, AnEditEndsAConvergeInProgress) {
+  Fixture f;
+  GatedStep gated(*f.local);
+  SolverDriver driver(f.model, gated);
+  driver.setConstraints(f.bend(0.2));
+  driver.poll(true);
+  gated.setOpen(false);
+  driver.startConverge(1e-12);
+  ASSERT_TRUE(driver.converging());
+  driver.setConstraints(f.bend(0.3));
+  EXPECT_FALSE(driver.converging());
+  driver.startConverge(1e-12);
+  driver.stopConverge();
+  EXPECT_FALSE(driver.converging());
+  gated.setOpen(true);
+  driver.converge(driver.tolerance());
+  EXPECT_TRUE(driver.converged());
+  EXPECT_FALSE(driver.update().convergeEnded);
 }
 
 using arap::test::LostDeviceStep;

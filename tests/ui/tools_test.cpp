@@ -182,6 +182,27 @@ TEST(Tools, GizmoMovesAlongAndTurnsAboutAnAxis) {
   EXPECT_EQ(host.commits, (std::vector<std::string>{"move handle", "turn handle"}));
 }
 
+// R during a gizmo drag starts the lasso; the drag so far is committed first (undoable), and
+// the release that follows commits nothing more.
+TEST(Tools, RDuringAGizmoDragCommitsTheDrag) {
+  FakeHost host;
+  ToolController tools(host);
+  addToCurrentHandle(host.state(), std::vector<std::uint32_t>{0, 1, 2}, host.rest().positions);
+  const Gizmo g = tools.gizmo();
+  const glm::dvec2 onX = 0.5 * (g.centerPx + g.tipPx[0]);
+  tools.onCursor(onX.x, onX.y);
+  tools.onMouseButton(kMouseLeft, kPress, 0);
+  ASSERT_EQ(tools.mode(), ToolMode::GizmoMove);
+  tools.onCursor(onX.x + 40, onX.y);
+  tools.onKey(kKeyR, kPress, 0);
+  EXPECT_EQ(tools.mode(), ToolMode::Lasso);
+  EXPECT_EQ(host.commits, std::vector<std::string>{"move handle"});
+  EXPECT_NEAR(host.state().handles[0].transform.translate.x(), 0.5 * g.length, 1e-9);
+  tools.onMouseButton(kMouseLeft, kRelease, 0);
+  EXPECT_EQ(host.commits, std::vector<std::string>{"move handle"});
+  EXPECT_EQ(tools.mode(), ToolMode::Lasso);
+}
+
 TEST(Tools, EscapeDropsALassoAndTwoCornersDoNothing) {
   FakeHost host;
   ToolController tools(host);

@@ -17,7 +17,7 @@ namespace arap {
 using Rotations = Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::RowMajor>;
 
 struct FitRequest {
-  Positions* rhs = nullptr;        // #V by 3, required: b_i
+  Positions* rhs = nullptr;        // optional: b_i, #V by 3
   Rotations* rotations = nullptr;  // optional: R_i
   double* energy = nullptr;        // optional: E(current, R(current))
 };
@@ -38,8 +38,10 @@ class LocalStep {
   virtual double precision() const { return std::numeric_limits<double>::epsilon(); }
 };
 
-/// The reference implementation: covariance, 3×3 SVD and R_i = V Uᵀ with the reflection case
-/// fixed, in parallel over vertices. The model must outlive the step.
+/// The reference implementation, in parallel over vertices: each vertex's covariance, then its
+/// closest rotation warm-started from the vertex's rotation of the previous fit
+/// (closestRotationNear below, which falls back to the Jacobi-based closestRotation when that
+/// guess is far). The model must outlive the step.
 std::unique_ptr<LocalStep> makeCpuLocalStep(const ArapModel& model);
 
 /// Closest rotation to a 3×3 covariance S = Σ w e eᵀ' (rest × deformed): with S = U Σ Vᵀ,
