@@ -98,6 +98,18 @@ void ThreadPool::forChunks(std::int64_t n, std::int64_t chunk, const Body& body)
     body(0, n, 0);
     return;
   }
+  // The workers serve one loop at a time. A caller that finds them taken by another caller's
+  // loop runs its chunks alone, at its own thread's priority, rather than wait for that loop or
+  // share the workers with it.
+  if (busy_.exchange(true, std::memory_order_acquire)) {
+    for (std::int64_t begin = 0; begin < n; begin += chunk)
+      body(begin, std::min(n, begin + chunk), 0);
+    return;
+  }
+  struct Release {
+    std::atomic<bool>& busy;
+    ~Release() { busy.store(false, std::memory_order_release); }
+  } release{busy_};
   auto loop = std::make_shared<Loop>();
   loop->body = &body;
   loop->n = n;

@@ -33,7 +33,11 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   /// Calls body(begin, end, worker) over chunks of [0, n); worker < size(). Returns when done.
-  /// Not reentrant: one loop at a time per pool.
+  /// Safe to call from several threads at once: the workers take one loop at a time, and a
+  /// caller that finds them busy with another runs its own loop's chunks alone, in order, as
+  /// worker 0 (each loop's worker indices are its own). So the editor's UI thread can run a
+  /// loop while the solving session's thread runs one, and neither waits for the other. Not
+  /// reentrant from inside a body.
   void forChunks(std::int64_t n, std::int64_t chunk,
                  const std::function<void(std::int64_t, std::int64_t, unsigned)>& body);
   /// Workers plus the calling thread.
@@ -67,7 +71,8 @@ class ThreadPool {
   std::size_t startedWorkers_ = 0;  // workers that have written their id
   std::mutex mutex_;
   std::condition_variable wake_, done_, started_;
-  std::shared_ptr<Loop> loop_;  // the current loop, null between loops
+  std::shared_ptr<Loop> loop_;     // the current loop, null between loops
+  std::atomic<bool> busy_{false};  // a caller's loop is on the workers
   std::uint64_t generation_ = 0;
   bool stop_ = false;
 };
