@@ -39,7 +39,9 @@ void buildAndSolve(const arap::Mesh& tube, arap::SolverKind kind, const char* ex
   const auto mask = bend.constraints.constrainedMask(model.rest.vertexCount());
   auto system = arap::System::build(model, mask, kind);
   ASSERT_TRUE(system.ok()) << system.error().message;
-  if (expectedSolver) ASSERT_EQ((*system)->solverName(), expectedSolver);
+  if (expectedSolver) {
+    ASSERT_EQ((*system)->solverName(), expectedSolver);
+  }
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> uniform(-1, 1);
   arap::FreeVectors b(static_cast<Eigen::Index>((*system)->freeCount()), 3), x;
