@@ -6,7 +6,8 @@ target_include_directories(arap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(arap_core
   PUBLIC Eigen3::Eigen
   PRIVATE arap_warnings Threads::Threads nlohmann_json::nlohmann_json
-          tinyobjloader::tinyobjloader assimp::assimp)
+          tinyobjloader::tinyobjloader assimp::assimp
+          meshoptimizer::meshoptimizer)
 if(ARAP_HAVE_CHOLMOD)
   target_link_libraries(arap_core PRIVATE cholmod_lib)
 endif()

@@ -6,6 +6,7 @@ packages=(
   cmake g++ make pkg-config
   libeigen3-dev libsuitesparse-dev libmetis-dev libopenblas0-pthread
   libtinyobjloader-dev libassimp-dev nlohmann-json3-dev libcli11-dev libstb-dev
+  libmeshoptimizer-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslc glslang-tools spirv-tools
   libglfw3-dev libglm-dev libimgui-dev
   libgtest-dev libgmock-dev libbenchmark-dev

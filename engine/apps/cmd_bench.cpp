@@ -1,6 +1,7 @@
 // `arap bench MESH...`: factorization and per-iteration timings on the bend rule, as JSON.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <thread>
@@ -9,6 +10,7 @@
 
 #include "arap/deformer.hpp"
 #include "arap/mesh_io.hpp"
+#include "arap/multires.hpp"
 #include "arap/scenario.hpp"
 #include "arap/system.hpp"
 #include "commands.hpp"
@@ -28,6 +30,7 @@ struct BenchArgs {
   std::string backend = "cpu";
   std::string weights = "cotan_clamped";
   std::string energy = "spokes";
+  std::string multires = "auto";
   std::string output;
   std::string trace;
 };
@@ -48,21 +51,27 @@ double median(std::vector<double> v) {
 struct ConvergeRun {
   std::vector<arap::IterationStats> iterations;
   bool converged = false;
+  arap::Positions positions;  // the last pose
 };
 
 ConvergeRun converge(const arap::ArapModel& model, arap::LocalStep& step,
                      const std::shared_ptr<const arap::System>& system,
-                     const arap::Constraints& constraints, arap::DeformerOptions options,
-                     int limit) {
+                     const arap::Constraints& constraints, arap::DeformerOptions options, int limit,
+                     const arap::Positions* start = nullptr) {
   arap::Deformer deformer(model, step, options);
   deformer.setSystem(system, constraints);
+  if (start) deformer.setPositions(*start);
   ConvergeRun run;
   run.iterations = deformer.run(limit);
   run.converged = deformer.converged();
+  run.positions = deformer.positions();
   return run;
 }
 
-// Milliseconds (factorization included) and iterations until the energy first reaches `goal`.
+double rmsOverDiagonal(const arap::Positions& a, const arap::Positions& b) {
+  return std::sqrt((a - b).rowwise().squaredNorm().mean()) / arap::boundingBoxDiagonal(b);
+}
+
 nlohmann::json timeToEnergy(const ConvergeRun& run, double factorizeMs, double goal) {
   double ms = factorizeMs;
   for (std::size_t k = 0; k < run.iterations.size(); ++k) {
@@ -87,9 +96,51 @@ nlohmann::json describe(const ConvergeRun& run, double factorizeMs) {
           {"energy", run.iterations.empty() ? 0.0 : run.iterations.back().energy}};
 }
 
+// A cold multiresolution run: the hierarchy, every coarse level's system, the coarse solves,
+// then the fine level from their pose until converged; `factorizeMs` is the fine system's.
+nlohmann::json multiresRun(const arap::ArapModel& model, arap::LocalStep& step,
+                           const std::shared_ptr<const arap::System>& system,
+                           const arap::Constraints& constraints, double factorizeMs,
+                           const BenchArgs& args, const ConvergeRun& accelerated) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto hierarchy = arap::Hierarchy::build(model);
+  arap::MultiresStart coarse(
+      hierarchy, constraints,
+      {.deformer = {.acceleration = arap::Acceleration::Anderson, .window = args.window}});
+  const double setupMs = msSince(start);
+  std::vector<arap::MultiresLevelStats> levels;
+  const auto solving = std::chrono::steady_clock::now();
+  const arap::Positions pose = coarse.solve(&levels);
+  const double coarseMs = msSince(solving);
+  const ConvergeRun fine = converge(
+      model, step, system, constraints,
+      {.acceleration = arap::Acceleration::Anderson, .window = args.window}, kMaxIterations, &pose);
+  nlohmann::json out = describe(fine, factorizeMs + setupMs + coarseMs);
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& l : levels)
+    list.push_back({{"level", l.level},
+                    {"vertices", l.vertices},
+                    {"weights", l.weights},
+                    {"setup_ms", l.setupMs},
+                    {"iterations", l.iterations},
+                    {"ms", l.ms},
+                    {"converged", l.converged}});
+  out["levels"] = std::move(list);
+  out["hierarchy_ms"] = hierarchy->ms();
+  out["setup_ms"] = setupMs;  // the hierarchy and every coarse level's system
+  out["coarse_ms"] = coarseMs;
+  if (!coarse.note().empty()) out["note"] = coarse.note();
+  if (fine.converged && accelerated.converged)
+    out["rms_to_accelerated_over_diagonal"] =
+        rmsOverDiagonal(fine.positions, accelerated.positions);
+  return out;
+}
+
+// Milliseconds (factorization included) and iterations until the energy first reaches `goal`.
 arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                                       const BenchArgs& args, Backend backend,
-                                      arap::WeightType weights, arap::EnergyType energy) {
+                                      arap::WeightType weights, arap::EnergyType energy,
+                                      arap::MultiresMode multires) {
   const arap::Scenario bend = makeBendScenario(mesh);
   // A second constrained set for refactorization: the same rule over 15 % of the long axis.
   const arap::Scenario wider = makeBendScenario(mesh, 0.15);
@@ -145,6 +196,13 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                    {"none", timeToEnergy(plain, factorizeMs, goal)},
                    {"anderson", timeToEnergy(accelerated, factorizeMs, goal)}};
   }
+  const bool useMultires = multires == arap::MultiresMode::On ||
+                           (multires == arap::MultiresMode::Auto &&
+                            model.rest.vertexCount() >= arap::kMultiresAutoVertices);
+  nlohmann::json multiresFigures = nullptr;
+  if (useMultires)
+    multiresFigures =
+        multiresRun(model, *choice->step, system, bend.constraints, factorizeMs, args, accelerated);
   return nlohmann::json{{"mesh", name},
                         {"vertices", model.rest.vertexCount()},
                         {"faces", model.rest.faceCount()},
@@ -169,7 +227,8 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                         {"converge",
                          {{"tolerance", arap::kDefaultTolerance},
                           {"none", describe(plain, factorizeMs)},
-                          {"anderson", describe(accelerated, factorizeMs)}}},
+                          {"anderson", describe(accelerated, factorizeMs)},
+                          {"multires", multiresFigures}}},
                         {"to_plain_1000_energy", toPlain1000}};
 }
 
@@ -180,12 +239,23 @@ int runBench(const BenchArgs& args) {
   if (!weights) return badInput("unknown weights '" + args.weights + "'");
   auto energy = arap::parseEnergyType(args.energy);
   if (!energy) return badInput("unknown energy '" + args.energy + "'");
+  auto multires = arap::parseMultiresMode(args.multires);
+  if (!multires) return badInput("--multires must be auto, on or off");
 
   nlohmann::json out = nlohmann::json::array();
   auto run = [&](const std::string& name, arap::Mesh mesh) -> int {
-    auto r = benchOne(name, std::move(mesh), args, *backend, *weights, *energy);
+    auto r = benchOne(name, std::move(mesh), args, *backend, *weights, *energy, *multires);
     if (!r) return badInput(r.error().message);
     const auto& c = (*r)["converge"];
+    if (!c["multires"].is_null())
+      std::fprintf(
+          stderr,
+          "%s: multires converged=%d in %d fine iterations / %.0f ms (setup %.0f ms, "
+          "coarse levels %.0f ms); plain-start accelerated converged=%d / %.0f ms\n",
+          name.c_str(), c["multires"]["converged"].get<bool>() ? 1 : 0,
+          c["multires"]["iterations"].get<int>(), c["multires"]["ms"].get<double>(),
+          c["multires"]["setup_ms"].get<double>(), c["multires"]["coarse_ms"].get<double>(),
+          c["anderson"]["converged"].get<bool>() ? 1 : 0, c["anderson"]["ms"].get<double>());
     std::fprintf(stderr,
                  "%s: factorize %.1f ms (again %.1f), iteration %.2f ms (local %.2f, global "
                  "%.2f), converged in %d iterations / %.0f ms accelerated, %d / %.0f ms plain\n",
@@ -237,6 +307,8 @@ void registerBench(CLI::App& app, CommandRunner& runner) {
       ->check(CLI::Range(1, 50));
   cmd->add_option("--weights", args->weights, "cotan, cotan_clamped or uniform");
   cmd->add_option("--energy", args->energy, "spokes, spokes_and_rims or sr_arap");
+  cmd->add_option("--multires", args->multires,
+                  "also time a multiresolution run: auto (from 30k vertices), on or off");
   cmd->add_option("-o,--output", args->output, "also write the JSON here");
   addTraceOption(cmd, args->trace);
   cmd->callback([args, &runner] {

@@ -58,6 +58,40 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   result.ordering = orderingName;
   result.freeVertices = system.value()->freeCount();
 
+  // The multiresolution start: coarse levels solved first, their pose handed to the session,
+  // which then iterates the fine level by the usual rule. Their setup counts as factorization.
+  const std::size_t n = model.rest.vertexCount();
+  const double fineSetupMs = result.factorizeMs;
+  const bool wantMultires =
+      options.iterations != 0 &&
+      (options.multires == arap::MultiresMode::On ||
+       (options.multires == arap::MultiresMode::Auto && n >= arap::kMultiresAutoVertices));
+  std::optional<arap::Positions> start;
+  if (wantMultires) {
+    const auto setup = std::chrono::steady_clock::now();
+    auto hierarchy = arap::Hierarchy::build(model);
+    arap::MultiresStart coarse(
+        hierarchy, result.scenario.constraints,
+        {.deformer = {.acceleration = options.acceleration, .window = options.accelWindow}});
+    result.factorizeMs +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - setup).count();
+    if (coarse.levels() > 0) {
+      start = coarse.solve(&result.multires);
+      result.multiresReason = std::string(arap::toString(options.multires)) + ": " +
+                              std::to_string(n) + " vertices, " + std::to_string(coarse.levels()) +
+                              " coarse levels";
+    } else {
+      result.multiresReason =
+          std::string(arap::toString(options.multires)) + ": the mesh has no coarser level";
+    }
+    if (!coarse.note().empty()) result.multiresReason += " (" + coarse.note() + ")";
+  } else {
+    result.multiresReason = options.multires == arap::MultiresMode::Off
+                                ? "off"
+                                : "auto: " + std::to_string(n) + " vertices, below " +
+                                      std::to_string(arap::kMultiresAutoVertices);
+  }
+
   // The same solving session as the editor's, so that both stop by the same rule.
   const int iterations = options.iterations >= 0 ? options.iterations : kMaxIterations;
   arap::SessionOptions sessionOptions;
@@ -68,20 +102,31 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   arap::Session session(model, *choice->step, sessionOptions);
   arap::SessionSnapshot last = session.latest();
   if (iterations > 0) {
+    if (start) session.setPose(*start);  // kept when the constraints are installed after it
     session.setConstraints(result.scenario.constraints, std::move(system.value()));
-    const auto start = std::chrono::steady_clock::now();
+    const auto began = std::chrono::steady_clock::now();
     for (;;) {
       last = session.wait(std::chrono::milliseconds(1000));
       if (last.idle && last.change > 0) break;
       if (!options.progress) continue;
       const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
       std::fprintf(stderr, "iteration %d  energy %.9g  %.1f s\n", last.iterations, last.energy,
                    elapsed);
     }
     if (!last.error.empty())
       return arap::makeError(options.scenarioPath.string() + ": " + last.error);
     result.iterations = session.history();
+    if (!result.multires.empty()) {
+      arap::MultiresLevelStats fine{.level = 0,
+                                    .vertices = n,
+                                    .iterations = static_cast<int>(result.iterations.size()),
+                                    .converged = last.converged,
+                                    .weights = std::string(arap::toString(model.weightType))};
+      for (const auto& it : result.iterations) fine.ms += it.ms;
+      fine.setupMs = fineSetupMs;
+      result.multires.push_back(std::move(fine));
+    }
     result.converged = last.converged;
     result.deformed = *last.positions;
     if (!last.fallback.empty()) {
@@ -97,6 +142,8 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   // Said once the run has succeeded, so that a failure prints its error line alone.
   if (!choice->reason.empty() && options.backend == Backend::Auto && options.progress)
     std::fprintf(stderr, "backend: using the CPU local step (%s)\n", choice->reason.c_str());
+  if (options.progress && options.multires != arap::MultiresMode::Off)
+    std::fprintf(stderr, "multires: %s\n", result.multiresReason.c_str());
   if (!result.fallback.empty() && options.progress)
     std::fprintf(stderr, "backend: %s\n", result.fallback.c_str());
   // The reported energy is always computed in double on the CPU, whatever the backend.

@@ -8,6 +8,7 @@
 #include "arap/deformer.hpp"
 #include "arap/mesh.hpp"
 #include "arap/model.hpp"
+#include "arap/multires.hpp"
 #include "arap/scenario.hpp"
 #include "backend.hpp"
 
@@ -26,6 +27,9 @@ struct DeformOptions {
   Backend backend = Backend::Auto;
   std::string deviceName;
   bool progress = true;  // a line on stderr per iteration once the run passes one second
+  // Start the fine solve from the coarse levels' pose (arap/multires.hpp): auto from
+  // arap::kMultiresAutoVertices vertices.
+  arap::MultiresMode multires = arap::MultiresMode::Auto;
 };
 
 struct DeformResult {
@@ -43,6 +47,11 @@ struct DeformResult {
   bool converged = false;
   std::size_t freeVertices = 0;
   std::vector<arap::IterationStats> iterations;
+  // The multiresolution start: one entry per level, coarsest first, the fine level last
+  // (its iterations are `iterations`). Empty when it was not used; multiresReason says why
+  // it was or was not.
+  std::vector<arap::MultiresLevelStats> multires;
+  std::string multiresReason;
   double energy = 0;         // final, rotations refit
   arap::Positions deformed;  // #V by 3
 };
