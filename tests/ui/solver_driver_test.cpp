@@ -170,7 +170,6 @@ TEST(SolverDriver, StartConvergeReturnsAndFramesKeepComingUntilItEnds) {
   driver.setConstraints(f.bend(0.2));
   driver.converge(ownTolerance);
   ASSERT_TRUE(driver.converged());
-  const int before = driver.iterations();
 
   gated.setOpen(false);
   driver.startConverge(1e-11);
@@ -189,7 +188,7 @@ TEST(SolverDriver, StartConvergeReturnsAndFramesKeepComingUntilItEnds) {
   ASSERT_TRUE(ended);
   EXPECT_FALSE(driver.converging());
   EXPECT_TRUE(driver.converged());
-  EXPECT_GT(driver.iterations(), before);
+  EXPECT_GT(driver.iterations(), 0);  // since the converge's change of options
   EXPECT_EQ(driver.tolerance(), ownTolerance);
   EXPECT_FALSE(driver.update().convergeEnded);  // said once
 }
