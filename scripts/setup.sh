@@ -10,6 +10,7 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslc glslang-tools spirv-tools
   libglfw3-dev libglm-dev libimgui-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-distributed
   xvfb xauth
   fonts-dejavu-core
   clang libclang-rt-14-dev

@@ -79,6 +79,10 @@ def deform(scenario, *, tolerance=1e-8, max_iterations=None, accel="anderson",
     ``arap deform --report`` writes (vertices, faces, free_vertices, backend, backend_fallback,
     solver, ordering, factorize_ms, accel, accel_window, tolerance, converged, iterations,
     energy, ...).
+
+    It runs the command's own code, so pose and report are those of ``arap deform`` with the
+    same options. A run cannot be stopped part way: Ctrl+C during it raises
+    KeyboardInterrupt once it returns (``Solver.solve`` stops between iterations).
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, mesh_root)

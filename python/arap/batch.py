@@ -8,7 +8,8 @@ Each scenario is deformed as ``arap deform`` does, on a worker, which writes
 ``OUT/<stem>.obj`` (or .ply) and ``OUT/<stem>_report.json`` (the ``--report`` fields). A
 scenario that fails is reported with its error and does not stop the others. With no
 scheduler a ``LocalCluster`` of ``workers`` single-threaded processes is started, and closed
-at the end. Workers of an existing cluster must be able to ``import arap`` (the same build on
+at the end; a script that starts one keeps its work under ``if __name__ == "__main__":``, since
+the worker processes import the script again. Workers of an existing cluster must be able to ``import arap`` (the same build on
 their PYTHONPATH) and write to the output folder.
 
 Also a command: ``python3 -m arap.batch SCENARIO... -o OUT [--scheduler ADDR] [--workers N]``

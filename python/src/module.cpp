@@ -355,6 +355,7 @@ std::shared_ptr<const SolveResult> runSolve(Solver& solver,
 struct PyScenario {
   arap::Scenario scenario;
   std::string path;      // the scenario file
+  std::string meshRoot;  // where the mesh was looked up first (may be empty)
   std::string meshPath;  // the mesh, as found (see resolveMeshPath)
   arap::Mesh mesh;
 };
@@ -362,6 +363,7 @@ struct PyScenario {
 PyScenario loadScenario(const std::string& path, const std::string& meshRoot) {
   PyScenario out;
   out.path = path;
+  out.meshRoot = meshRoot;
   arap::Result<void> problem;
   int fileError = 0;
   {
@@ -403,42 +405,48 @@ PyScenario loadScenario(const std::string& path, const std::string& meshRoot) {
   return out;
 }
 
+/// `arap deform`'s own code path (deformScenario), so that the pose and the report are the
+/// CLI's whatever the run does inside. It cannot be stopped part way: Ctrl+C pressed during it
+/// raises KeyboardInterrupt when it returns (Solver.solve stops between iterations).
 py::tuple deform(const PyScenario& s, double tolerance, py::object maxIterations,
                  const std::string& accel, int window, const std::string& backend,
                  const std::string& device) {
   const SolveSettings settings = toSettings(tolerance, std::move(maxIterations), accel, window);
-  SolverSetup setup;
-  setup.mesh = s.mesh;
-  setup.weights = s.scenario.weights;
-  setup.energy = s.scenario.energy;
-  setup.srAlpha = s.scenario.srAlpha;
-  setup.backend = parseBackendName(backend);
-  setup.device = device;
-  std::vector<std::vector<std::uint32_t>> groups;
-  std::vector<arap::RigidTransform> targets;
-  for (const auto& h : s.scenario.constraints.handles) {
-    groups.push_back(h.vertices);
-    targets.push_back(h.transform);
-  }
-  std::unique_ptr<Solver> solver;
+  app::DeformOptions options;
+  options.scenarioPath = s.path;
+  options.meshRoot = s.meshRoot;
+  options.iterations = settings.maxIterations;
+  options.tolerance = settings.tolerance;
+  options.acceleration = settings.acceleration;
+  options.accelWindow = settings.window;
+  options.backend = parseBackendName(backend);
+  options.deviceName = device;
+  options.progress = false;
+  std::optional<arap::Result<app::DeformResult>> result;
   {
     py::gil_scoped_release release;
-    auto made = Solver::create(std::move(setup));
-    if (made) {
-      solver = std::move(made.value());
-      if (auto set = solver->setConstraints(s.scenario.constraints.fixed, groups); !set) {
-        py::gil_scoped_acquire gil;
-        throw py::value_error(s.path + ": " + set.error().message);
-      }
-    } else {
-      py::gil_scoped_acquire gil;
-      throw std::runtime_error(made.error().message);
-    }
+    result.emplace(app::deformScenario(options));
   }
-  auto result = runSolve(*solver, targets, std::nullopt, settings, s.path + ": ");
-  const std::string report =
-      app::reportJson(solver->report(*result, settings, s.scenario.name, s.meshPath));
-  return py::make_tuple(positionsArray(result->pose), report);
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  if (!*result) {
+    const std::string& message = result->error().message;
+    // The files were read once already (load_scenario); one that went away since is a file
+    // problem, anything else bad input.
+    if (const int e = unreadable(s.path)) raiseOsError(e, message);
+    if (const int e = unreadable(s.meshPath)) raiseOsError(e, message);
+    if (message.find("no Vulkan") != std::string::npos ||
+        message.find("Vulkan support") != std::string::npos)
+      throw std::runtime_error(message);
+    throw py::value_error(message);
+  }
+  app::DeformResult& r = result->value();
+  // As `arap deform`: a result that is not finite is bad input.
+  if (!r.deformed.allFinite() || !std::isfinite(r.energy))
+    throw py::value_error(s.path +
+                          ": the deformation did not stay finite (coordinates or targets too "
+                          "large for double precision)");
+  const std::string report = app::reportJson(app::reportOf(r));
+  return py::make_tuple(positionsArray(r.deformed), report);
 }
 
 }  // namespace
