@@ -1,5 +1,7 @@
 # `import arap`: the native part (_arap, pybind11) and the pure-Python package around it, laid
 # out in the build folder as an importable package: PYTHONPATH=<build>/python.
+# No link-time optimization: it gains nothing on three files and slows the link of the libraries.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 pybind11_add_module(_arap MODULE src/module.cpp src/solver.cpp src/render.cpp)
 target_link_libraries(_arap PRIVATE arap_apps arap_render arap_core arap_warnings)
 set(arap_package_dir ${CMAKE_CURRENT_BINARY_DIR}/arap)
