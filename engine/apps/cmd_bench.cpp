@@ -112,9 +112,10 @@ nlohmann::json multiresRun(const arap::ArapModel& model, arap::LocalStep& step,
   const auto solving = std::chrono::steady_clock::now();
   const arap::Positions pose = coarse.solve(&levels);
   const double coarseMs = msSince(solving);
-  const ConvergeRun fine = converge(
-      model, step, system, constraints,
-      {.acceleration = arap::Acceleration::Anderson, .window = args.window}, kMaxIterations, &pose);
+  const ConvergeRun fine =
+      converge(model, step, system, constraints,
+               {.acceleration = arap::Acceleration::Anderson, .window = args.window},
+               args.accelLimit, &pose);
   nlohmann::json out = describe(fine, factorizeMs + setupMs + coarseMs);
   nlohmann::json list = nlohmann::json::array();
   for (const auto& l : levels)

@@ -79,7 +79,7 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
       start = coarse.solve(&result.multires);
       result.multiresReason = std::string(arap::toString(options.multires)) + ": " +
                               std::to_string(n) + " vertices, " + std::to_string(coarse.levels()) +
-                              " coarse levels";
+                              (coarse.levels() == 1 ? " coarse level" : " coarse levels");
     } else {
       result.multiresReason =
           std::string(arap::toString(options.multires)) + ": the mesh has no coarser level";

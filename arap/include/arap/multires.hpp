@@ -102,11 +102,12 @@ struct MultiresOptions {
   DeformerOptions deformer;       // acceleration and window; tolerance is coarseTolerance
   double coarseTolerance = 1e-5;  // the stopping rule's tolerance on the coarse levels
   // At most this many iterations on the coarsest level, and on each level between it and the
-  // finest. A level between only has to hand its finer level a smooth start: the finest level
-  // converges by its own rule whatever it is handed, and on igea (134k) the 8k and 34k levels
-  // had not met a tolerance of 1e-5 after 1000 iterations each.
+  // finest. Levels between converge slowly too (on igea, 134k, bend rule: the 8k and 34k levels
+  // had not met 1e-5 after 1000 iterations each), but what they hand up matters: measured on
+  // igea, the fine level reached E = 1.36343e-4 after 200 iterations (59 s in all, 29 s of them
+  // on the coarse levels) with 1000 there, and only after 1160 (97 s) with 100.
   int coarsestIterations = 1000;
-  int betweenIterations = 100;
+  int betweenIterations = 1000;
 };
 
 /// The coarse levels' solves for one constrained set: systems built on construction (so a
