@@ -86,8 +86,9 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
     }
     if (!coarse.note().empty()) result.multiresReason += " (" + coarse.note() + ")";
   } else {
-    result.multiresReason = options.multires == arap::MultiresMode::Off
-                                ? "off"
+    result.multiresReason = options.multires == arap::MultiresMode::Off ? "off"
+                            : options.iterations == 0
+                                ? std::string(arap::toString(options.multires)) + ": no iterations"
                                 : "auto: " + std::to_string(n) + " vertices, below " +
                                       std::to_string(arap::kMultiresAutoVertices);
   }

@@ -5,11 +5,14 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "arap/deformer.hpp"
 #include "arap/local_step.hpp"
+#include "arap/mesh_io.hpp"
 #include "arap/multires.hpp"
 #include "arap/scenario.hpp"
+#include "arap/test_support.hpp"
 
 namespace {
 
@@ -223,6 +226,53 @@ TEST(Multires, ConvergesToTheFineFixedPointWithBoundaries) {
 
 TEST(Multires, ConvergesToTheFineFixedPointOnTwoComponents) {
   expectSameFixedPoint(twoTubes(60, 24), WeightType::CotanClamped);
+}
+
+// `arap deform --multires`: forced on a mesh with a coarser level, the report lists each level
+// and the result is the one without it; a bad value is bad input. Both runs use a tolerance of
+// 1e-10: at the default 1e-8 the stopping rule let this multires run stop 1.1e-6 of the
+// diagonal from the fixed point (the run from rest 1.6e-7), its rate estimate fooled by the
+// smooth error the start leaves; the rule is not this test's subject.
+TEST(Multires, DeformReportsLevelsAndMatchesTheRunWithout) {
+  test::TempDir dir;
+  const arap::Mesh tube = arap::makeTube(160, 40);  // 6442 vertices: one coarser level
+  ASSERT_TRUE(arap::writeMesh(dir / "tube.obj", tube).ok());
+  arap::Scenario s = arap::makeBendScenario(tube);
+  s.mesh = "tube.obj";
+  s.weights = WeightType::CotanClamped;
+  test::writeText(dir / "tube.json", arap::toJson(s));
+  auto q = [](const std::filesystem::path& p) { return "'" + p.string() + "'"; };
+  const std::string scenario = q(dir / "tube.json");
+
+  auto on =
+      test::runCli("deform " + scenario + " --backend cpu --tolerance 1e-10 --multires on -o " +
+                   q(dir / "on.obj") + " --report " + q(dir / "on.json"));
+  ASSERT_EQ(on.status, 0) << on.err;
+  EXPECT_NE(on.err.find("multires: on: 6442 vertices, 1 coarse level"), std::string::npos)
+      << on.err;
+  auto report = nlohmann::json::parse(test::readText(dir / "on.json"));
+  ASSERT_TRUE(report["multires"]["used"].get<bool>());
+  const auto& levels = report["multires"]["levels"];
+  ASSERT_EQ(levels.size(), 2u);
+  EXPECT_EQ(levels[1]["level"], 0);
+  EXPECT_EQ(levels[1]["vertices"], 6442);
+  EXPECT_EQ(levels[1]["iterations"], report["iterations"].size());
+  EXPECT_LT(levels[0]["vertices"].get<int>(), 3500);
+  EXPECT_TRUE(report["converged"].get<bool>());
+
+  auto off =
+      test::runCli("deform " + scenario + " --backend cpu --tolerance 1e-10 --multires off -o " +
+                   q(dir / "off.obj") + " --report " + q(dir / "off.json"));
+  ASSERT_EQ(off.status, 0) << off.err;
+  EXPECT_FALSE(nlohmann::json::parse(test::readText(dir / "off.json"))["multires"]["used"]);
+  auto a = arap::readMesh(dir / "on.obj");
+  auto b = arap::readMesh(dir / "off.obj");
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_LT(rmsOverDiagonal(a->positions, b->positions), 1e-6);
+
+  auto bad = test::runCli("deform " + scenario + " --multires sometimes");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--multires must be auto, on or off"), std::string::npos) << bad.err;
 }
 
 }  // namespace
