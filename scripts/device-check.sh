@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The GPU path on whatever Vulkan device this machine has, in one run: a Release build, the GPU
 # tests (they turn validation on and fail on any message), gpu_bench on indorelax (12k), igea
-# (134k) and a generated tube of about 1M vertices, and a headless render of igea with its pass
-# times. Progress goes to stderr; stdout is one JSON object with the device's name and every
-# figure.
+# (134k) and a generated tube of about 1M vertices, a headless render of igea with its pass
+# times, and (not with --short) `arap bench` on igea with a thread budget of 1, 2, 4, 8 and 16
+# (the factorization in that many partitions: the README's scaling table). Progress goes to
+# stderr; stdout is one JSON object with the device's name and every figure.
 #
 #   scripts/device-check.sh [--short] [--build DIR]
 #
@@ -61,7 +62,23 @@ render=$("$build/engine/apps/arap" render "$render_mesh" -o "$out/render.png" --
   --height 800 --timings 10)
 [ -s "$out/render.png" ] || { log "arap render wrote no image"; render='null'; }
 
+# Factorization (cold and another constrained set) and iteration against the thread budget.
+scaling='null'
+if [ "$short" = 0 ]; then
+  log "arap bench --threads 1..16 (igea)"
+  scaling='{'
+  for threads in 1 2 4 8 16; do
+    "$build/engine/apps/arap" bench "$shared/meshes/igea.obj" --iterations 10 --factorizations 5 \
+      --plain-limit 1 --accel-limit 1 --multires off --backend cpu --threads "$threads" \
+      -o "$out/threads-$threads.json" > /dev/null
+    [ "$threads" = 1 ] || scaling+=','
+    scaling+="\"$threads\": $(cat "$out/threads-$threads.json")"
+  done
+  scaling+='}'
+fi
+
 device=$(printf '%s\n' "$bench" | sed -n 's/^  "device": \(".*"\),\{0,1\}$/\1/p' | head -n 1)
-printf '{\n"device": %s,\n"short": %s,\n"gpu_tests": "%s",\n"gpu_bench": %s,\n"render": %s\n}\n' \
-  "${device:-null}" "$([ "$short" = 1 ] && echo true || echo false)" "$tests" "$bench" "$render"
+printf '{\n"device": %s,\n"short": %s,\n"gpu_tests": "%s",\n"gpu_bench": %s,\n"render": %s,\n"threads": %s\n}\n' \
+  "${device:-null}" "$([ "$short" = 1 ] && echo true || echo false)" "$tests" "$bench" "$render" \
+  "$scaling"
 [ "$tests" = passed ]

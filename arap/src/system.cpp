@@ -7,6 +7,7 @@
 // nothing.
 #include "arap/system.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <chrono>
@@ -16,6 +17,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <thread>
 
 #include "arap/trace.hpp"
 #include "parallel.hpp"
@@ -38,11 +40,6 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 constexpr std::size_t kSimplicialBelow = 40000;
 // Free vertices from which a solve runs in two lanes (see CholmodSystem::solve).
 constexpr std::size_t kSplitSolveFrom = 40000;
-// Vertices from which the Auto ordering cuts the mesh in two (see computeOrdering), and the
-// largest separator a HalvesSystem takes (its block of the factor is dense).
-constexpr std::size_t kCutFrom = 40000;
-constexpr std::size_t kMaxSeparator = 3000;
-
 double msSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -308,68 +305,105 @@ struct FactorColumns {
         values(static_cast<double*>(f.x)) {}
 };
 
-// L_ff in the order half 0, half 1, separator S, where no edge joins the halves:
+// The free indices of a partitioned factor, each list in elimination order: leaf i of the tree
+// (P leaves) in leaves[i], the separator of heap node h (1 ≤ h < P) in separators[h].
+struct FreeParts {
+  std::vector<std::vector<std::int32_t>> leaves;      // P
+  std::vector<std::vector<std::int32_t>> separators;  // P; [0] unused
+  std::size_t count() const { return leaves.size(); }
+};
+
+// L_ff in nested dissection order, from a tree whose leaves share no edge and whose internal
+// node h carries a separator S_h that cuts its two subtrees apart. For two leaves:
 //
 //   K = | K_00   0    K_0S |        L = | L_00   0     0  |
 //       |  0    K_11  K_1S |            |  0    L_11   0  |
 //       | K_S0  K_S1  K_SS |            | L_S0  L_S1  L_S |
 //
-// Each half h is factored on its own thread as the principal submatrix M_h of K on h ∪ S, with
-// S last: CHOLMOD's factor of M_h holds L_hh, L_Sh and a last block L'_h with
-// L'_h L'_hᵀ = K_SS − L_Sh L_Shᵀ. The separator's block of L then comes from the dense
-//
-//   L_S L_Sᵀ = K_SS − L_S0 L_S0ᵀ − L_S1 L_S1ᵀ = L'_0 L'_0ᵀ + L'_1 L'_1ᵀ − K_SS,
-//
-// small beside the halves (544 of 111k unknowns on igea). A solve runs each half's forward
-// substitution on its own thread, the separator's dense solve, then the halves' back
-// substitutions, over the CHOLMOD factors as they are (their S rows index the separator).
-class HalvesSystem final : public System {
+// and in general, the multifrontal method (Duff & Reid 1983; Liu 1992, "The multifrontal method
+// for sparse matrix solution"). Each leaf l is factored on a pool thread as the principal
+// submatrix M_l of K on l ∪ B_l, where B_l are the vertices of the leaf's ancestors' separators
+// that it touches, last: CHOLMOD's factor of M_l holds L_ll, L_Bl and a last block L'_l with
+// L'_l L'_lᵀ = K_BB − L_Bl L_Blᵀ, so the leaf's update to the separators is
+// C_l = −L_Bl L_Blᵀ = L'_l L'_lᵀ − K_BB. Node h's dense frontal matrix spans S_h and the
+// separators of all its ancestors, A_h; it sums K's entries in S_h's columns and its children's
+// updates, and a partial Cholesky gives L_S (S_h's diagonal block), L_AS = F_AS L_S⁻ᵀ and the
+// update F_AA − L_AS L_ASᵀ for its parent. Nodes of one depth are factored on the pool, the
+// deepest first. The separators are small beside the leaves (544 of 111k unknowns on igea in
+// halves). A solve runs the leaves' forward substitutions on the pool, the separators' dense
+// forward solves up the tree and back down, then the leaves' back substitutions on the pool,
+// over the CHOLMOD factors as they are (their B rows index the separators).
+class PartitionedSystem final : public System {
  public:
-  HalvesSystem() {
-    for (Half& half : halves_) startQuiet(half.common);
+  explicit PartitionedSystem(std::size_t partitions) : leaves_(partitions), nodes_(partitions) {
+    for (Leaf& leaf : leaves_) startQuiet(leaf.common);
   }
-  ~HalvesSystem() override {
-    for (Half& half : halves_) {
-      cholmod_free_factor(&half.factor, &half.common);
-      cholmod_finish(&half.common);
+  ~PartitionedSystem() override {
+    for (Leaf& leaf : leaves_) {
+      cholmod_free_factor(&leaf.factor, &leaf.common);
+      cholmod_finish(&leaf.common);
     }
   }
-  HalvesSystem(const HalvesSystem&) = delete;
-  HalvesSystem& operator=(const HalvesSystem&) = delete;
+  PartitionedSystem(const PartitionedSystem&) = delete;
+  PartitionedSystem& operator=(const PartitionedSystem&) = delete;
 
-  /// `parts`: the free indices of half 0, half 1 and the separator, each in elimination order.
-  Result<void> factor(const LowerColumns& a, const std::array<std::vector<std::int32_t>, 3>& parts,
-                      SolverKind kind) {
-    separator_ = parts[2];
-    const std::size_t s = separator_.size();
-    std::array<Result<void>, 2> done{};
-    detail::ThreadPool::shared().forChunks(2, 1, [&](std::int64_t h, std::int64_t, unsigned) {
-      const detail::CholmodThreadScope threads;  // a worker's own OpenMP setting
-      done[static_cast<std::size_t>(h)] = factorHalf(a, parts, static_cast<std::size_t>(h), kind);
-    });
+  Result<void> factor(const LowerColumns& a, const FreeParts& parts, SolverKind kind) {
+    const std::size_t count = parts.count();
+    // Separators in one array, deeper nodes first (heap P − 1 down to 1), each node's rows
+    // contiguous: index g of a separator vertex.
+    std::vector<std::int32_t> separatorOf(a.n, -1);
+    for (std::size_t h = count; h-- > 1;) {
+      Node& node = nodes_[h];
+      node.first = separator_.size();
+      node.size = parts.separators[h].size();
+      for (const std::int32_t k : parts.separators[h]) {
+        separatorOf[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(separator_.size());
+        separator_.push_back(k);
+      }
+    }
+    // A node's front: its own separator, then its parent's, its grandparent's... so that a
+    // child's update spans exactly its parent's front, in the same order.
+    for (std::size_t h = 1; h < count; ++h) {
+      Node& node = nodes_[h];
+      for (std::size_t up = h; up >= 1; up /= 2)
+        for (std::size_t q = 0; q < nodes_[up].size; ++q)
+          node.front.push_back(static_cast<std::int32_t>(nodes_[up].first + q));
+    }
+    std::vector<Result<void>> done(count);
+    detail::ThreadPool::shared().forChunks(
+        static_cast<std::int64_t>(count), 1, [&](std::int64_t l, std::int64_t, unsigned) {
+          const detail::CholmodThreadScope threads;  // a worker's own OpenMP setting
+          done[static_cast<std::size_t>(l)] =
+              factorLeaf(a, parts, separatorOf, static_cast<std::size_t>(l), kind);
+        });
     for (const auto& r : done)
       if (!r) return r.error();
 
-    // K_SS, dense (lower), from the separator's columns of `a`.
-    std::vector<std::int32_t> position(a.n, -1);
-    for (std::size_t q = 0; q < s; ++q)
-      position[static_cast<std::size_t>(separator_[q])] = static_cast<std::int32_t>(q);
-    Eigen::MatrixXd schur = halves_[0].update + halves_[1].update;
-    for (std::size_t q = 0; q < s; ++q) {
-      const auto c = static_cast<std::size_t>(separator_[q]);
-      for (auto e = a.start[c]; e < a.start[c + 1]; ++e)
-        if (const std::int32_t r = position[static_cast<std::size_t>(a.rows[e])]; r >= 0)
-          schur(std::max<std::int32_t>(r, static_cast<std::int32_t>(q)),
-                std::min<std::int32_t>(r, static_cast<std::int32_t>(q))) -= a.values[e];
+    // The nodes, a depth at a time from the deepest: heap nodes [2^d, 2^(d+1)).
+    for (std::size_t depthStart = count / 2; depthStart >= 1; depthStart /= 2) {
+      std::vector<Result<void>> nodeDone(depthStart);
+      detail::ThreadPool::shared().forChunks(
+          static_cast<std::int64_t>(depthStart), 1, [&](std::int64_t i, std::int64_t, unsigned) {
+            nodeDone[static_cast<std::size_t>(i)] =
+                factorNode(a, separatorOf, depthStart + static_cast<std::size_t>(i));
+          });
+      for (const auto& r : nodeDone)
+        if (!r) return r.error();
     }
-    for (Half& half : halves_) half.update = {};
-    schur_.compute(schur);
-    if (schur_.info() != Eigen::Success) return makeError(kNotPositiveDefinite);
-    for (const Half& half : halves_) factorNonZeros_ += half.ownNonZeros;
-    factorNonZeros_ += s * (s + 1) / 2;
-    solverName_ = halves_[0].supernodal || halves_[1].supernodal ? "cholmod-supernodal-halves"
-                                                                 : "cholmod-simplicial-halves";
-    separatorRhs_.resize(static_cast<Eigen::Index>(s), 3);
+    bool supernodal = false;
+    for (const Leaf& leaf : leaves_) {
+      factorNonZeros_ += leaf.ownNonZeros;
+      supernodal = supernodal || leaf.supernodal;
+    }
+    for (std::size_t h = 1; h < count; ++h) {
+      const Node& node = nodes_[h];
+      factorNonZeros_ +=
+          node.size * (node.size + 1) / 2 + node.size * (node.front.size() - node.size);
+    }
+    solverName_ = std::string(supernodal ? "cholmod-supernodal" : "cholmod-simplicial") +
+                  (count == 2 ? "-halves" : "-partitioned-" + std::to_string(count));
+    partitions_ = count;
+    separatorWork_.resize(static_cast<Eigen::Index>(separator_.size()), 3);
     return {};
   }
 
@@ -377,109 +411,176 @@ class HalvesSystem final : public System {
     assert(static_cast<std::size_t>(b.rows()) == freeCount());
     x.resize(b.rows(), 3);
     auto& pool = detail::ThreadPool::shared();
-    pool.forChunks(2, 1, [&](std::int64_t h, std::int64_t, unsigned) {
-      forward(halves_[static_cast<std::size_t>(h)], b);
+    const auto count = static_cast<std::int64_t>(leaves_.size());
+    pool.forChunks(count, 1, [&](std::int64_t l, std::int64_t, unsigned) {
+      forward(leaves_[static_cast<std::size_t>(l)], b);
     });
-    // The separator's right-hand side less L_S0 y_0 + L_S1 y_1 (the halves' S rows hold it).
-    for (std::size_t q = 0; q < separator_.size(); ++q)
-      for (int d = 0; d < 3; ++d)
-        separatorRhs_(static_cast<Eigen::Index>(q), d) = b(separator_[q], d);
-    for (const Half& half : halves_)
-      for (std::size_t q = 0; q < separator_.size(); ++q)
-        for (int d = 0; d < 3; ++d)
-          separatorRhs_(half.separatorIndex[q], d) += half.work[3 * (half.n + q) + d];
-    schur_.solveInPlace(separatorRhs_);
-    for (std::size_t q = 0; q < separator_.size(); ++q)
-      x.row(separator_[q]) = separatorRhs_.row(static_cast<Eigen::Index>(q));
-    pool.forChunks(2, 1, [&](std::int64_t h, std::int64_t, unsigned) {
-      backward(halves_[static_cast<std::size_t>(h)], x);
+    // The separators' right-hand side less every leaf's L_Bl y_l (the leaves' B rows hold it),
+    // summed in leaf order so that every solve gives the same bits.
+    Eigen::MatrixXd& z = separatorWork_;
+    for (std::size_t g = 0; g < separator_.size(); ++g)
+      for (int d = 0; d < 3; ++d) z(static_cast<Eigen::Index>(g), d) = b(separator_[g], d);
+    for (const Leaf& leaf : leaves_)
+      for (std::size_t q = 0; q < leaf.boundary.size(); ++q)
+        for (int d = 0; d < 3; ++d) z(leaf.boundary[q], d) += leaf.work[3 * (leaf.n + q) + d];
+    // Forward up the tree (deepest first: heap P − 1 down to 1), then back down.
+    for (std::size_t h = leaves_.size(); h-- > 1;) {
+      const Node& node = nodes_[h];
+      if (node.size == 0) continue;
+      auto own =
+          z.middleRows(static_cast<Eigen::Index>(node.first), static_cast<Eigen::Index>(node.size));
+      node.diagonal.matrixL().solveInPlace(own);
+      if (node.below.rows() == 0) continue;
+      node.work.noalias() = node.below * own;
+      for (Eigen::Index r = 0; r < node.work.rows(); ++r)
+        z.row(node.front[node.size + static_cast<std::size_t>(r)]) -= node.work.row(r);
+    }
+    for (std::size_t h = 1; h < leaves_.size(); ++h) {
+      const Node& node = nodes_[h];
+      if (node.size == 0) continue;
+      auto own =
+          z.middleRows(static_cast<Eigen::Index>(node.first), static_cast<Eigen::Index>(node.size));
+      if (node.below.rows() > 0) {
+        for (Eigen::Index r = 0; r < node.work.rows(); ++r)
+          node.work.row(r) = z.row(node.front[node.size + static_cast<std::size_t>(r)]);
+        own.noalias() -= node.below.transpose() * node.work;
+      }
+      node.diagonal.matrixU().solveInPlace(own);
+    }
+    for (std::size_t g = 0; g < separator_.size(); ++g)
+      x.row(separator_[g]) = z.row(static_cast<Eigen::Index>(g));
+    pool.forChunks(count, 1, [&](std::int64_t l, std::int64_t, unsigned) {
+      backward(leaves_[static_cast<std::size_t>(l)], x);
     });
   }
 
   SparsityImage factorImage() const override {
-    // Half 0's columns first, then half 1's, then the separator's dense block.
-    const std::size_t first = halves_[0].n + halves_[1].n;
+    // The leaves' columns in turn, then the separators' dense blocks in separator order.
+    std::size_t first = 0;
+    for (const Leaf& leaf : leaves_) first += leaf.n;
     PatternBinner bin(freeCount());
     std::size_t offset = 0;
-    for (const Half& half : halves_) {
-      const auto [p, rows, nz, values] = FactorColumns(*half.factor);
-      for (std::size_t col = 0; col < half.n; ++col)
+    for (const Leaf& leaf : leaves_) {
+      const auto [p, rows, nz, values] = FactorColumns(*leaf.factor);
+      for (std::size_t col = 0; col < leaf.n; ++col)
         for (int e = p[col]; e < p[col] + nz[col]; ++e) {
           const auto r = static_cast<std::size_t>(rows[e]);
-          bin.add(r < half.n ? offset + r
-                             : first + static_cast<std::size_t>(half.separatorIndex[r - half.n]),
-                  offset + col);
+          bin.add(
+              r < leaf.n ? offset + r : first + static_cast<std::size_t>(leaf.boundary[r - leaf.n]),
+              offset + col);
         }
-      offset += half.n;
+      offset += leaf.n;
     }
-    for (std::size_t col = 0; col < separator_.size(); ++col)
-      for (std::size_t r = col; r < separator_.size(); ++r) bin.add(first + r, first + col);
+    for (std::size_t h = 1; h < leaves_.size(); ++h) {
+      const Node& node = nodes_[h];
+      for (std::size_t col = 0; col < node.size; ++col)
+        for (std::size_t r = col; r < node.front.size(); ++r)
+          bin.add(first + static_cast<std::size_t>(node.front[r]), first + node.first + col);
+    }
     return bin.take();
   }
 
  private:
-  struct Half {
+  struct Leaf {
     cholmod_common common{};
-    cholmod_factor* factor = nullptr;  // of M_h: the half's n columns, then the separator's
+    cholmod_factor* factor = nullptr;  // of M_l: the leaf's n columns, then B_l's
     std::size_t n = 0;
-    std::vector<std::int32_t> freeIndex;       // n: free index of factor column j
-    std::vector<std::int32_t> separatorIndex;  // s: separator index of factor column n + q
-    std::size_t ownNonZeros = 0;               // in the half's n columns
-    bool supernodal = false;                   // how it was factored
-    Eigen::MatrixXd update;                    // L'_h L'_hᵀ (lower), while factoring
-    mutable std::vector<double> work;          // (n + s) × 3, one row per factor column
+    std::vector<std::int32_t> freeIndex;  // n: free index of factor column j
+    std::vector<std::int32_t> boundary;   // |B_l|: separator index g of factor column n + q
+    std::size_t ownNonZeros = 0;          // in the leaf's n columns
+    bool supernodal = false;              // how it was factored
+    Eigen::MatrixXd update;               // C_l (lower), over `boundary`, while factoring
+    mutable std::vector<double> work;     // (n + |B_l|) × 3, one row per factor column
+  };
+  // Heap node h of the tree: its separator, rows [first, first + size) of the separators, and
+  // its block of the factor, dense.
+  struct Node {
+    std::size_t first = 0, size = 0;
+    std::vector<std::int32_t> front;       // separator indices: its own, then its ancestors'
+    Eigen::LLT<Eigen::MatrixXd> diagonal;  // L_S
+    Eigen::MatrixXd below;                 // L_AS: (front − size) × size
+    Eigen::MatrixXd update;                // F_AA − L_AS L_ASᵀ (lower), while factoring
+    mutable Eigen::MatrixXd work;          // (front − size) × 3
   };
 
-  Result<void> factorHalf(const LowerColumns& a,
-                          const std::array<std::vector<std::int32_t>, 3>& parts, std::size_t h,
+  Result<void> factorLeaf(const LowerColumns& a, const FreeParts& parts,
+                          const std::vector<std::int32_t>& separatorOf, std::size_t l,
                           SolverKind kind) {
-    Half& half = halves_[h];
-    half.n = parts[h].size();
-    const std::size_t s = parts[2].size();
-    std::vector<std::int32_t> selected(parts[h]);
-    selected.insert(selected.end(), parts[2].begin(), parts[2].end());
+    Leaf& leaf = leaves_[l];
+    const auto& own = parts.leaves[l];
+    leaf.n = own.size();
+    // B_l: the separator vertices that share an entry of L_ff with the leaf.
+    std::vector<std::uint8_t> inLeaf(a.n, 0);
+    for (const std::int32_t k : own) inLeaf[static_cast<std::size_t>(k)] = 1;
+    std::vector<std::uint8_t> touched(separator_.size(), 0);
+    for (std::size_t c = 0; c < a.n; ++c)
+      for (auto e = a.start[c] + 1; e < a.start[c + 1]; ++e) {
+        const auto r = static_cast<std::size_t>(a.rows[e]);
+        if (inLeaf[c] && separatorOf[r] >= 0) touched[static_cast<std::size_t>(separatorOf[r])] = 1;
+        if (inLeaf[r] && separatorOf[c] >= 0) touched[static_cast<std::size_t>(separatorOf[c])] = 1;
+      }
+    std::vector<std::int32_t> boundary;  // separator indices, ascending
+    for (std::size_t g = 0; g < touched.size(); ++g)
+      if (touched[g]) boundary.push_back(static_cast<std::int32_t>(g));
+    const std::size_t s = boundary.size();
+    std::vector<std::int32_t> selected(own);
+    for (const std::int32_t g : boundary)
+      selected.push_back(separator_[static_cast<std::size_t>(g)]);
     std::vector<std::int32_t> position(a.n, -1);
     const LowerColumns m = principal(a, selected, position);
     std::vector<std::int32_t> order(selected.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::int32_t>(k);
     const bool supernodal =
-        kind == SolverKind::Cholmod || (kind == SolverKind::Auto && half.n >= kSimplicialBelow);
-    half.supernodal = supernodal;
-    auto factor = factorLower(m, order, supernodal, half.common);
+        kind == SolverKind::Cholmod || (kind == SolverKind::Auto && leaf.n >= kSimplicialBelow);
+    leaf.supernodal = supernodal;
+    auto factor = factorLower(m, order, supernodal, leaf.common);
     if (!factor) return factor.error();
-    half.factor = *factor;
+    leaf.factor = *factor;
 
-    // CHOLMOD postorders the elimination tree; the separator, an ancestor of every column that
-    // reaches it, stays last unless part of the half does not reach it at all. Refuse that
-    // (the caller then factors L_ff whole).
-    const auto* perm = static_cast<const int*>(half.factor->Perm);
-    half.freeIndex.resize(half.n);
-    half.separatorIndex.resize(s);
-    for (std::size_t j = 0; j < half.n + s; ++j) {
+    // CHOLMOD postorders the elimination tree; B_l, an ancestor of every column that reaches
+    // it, stays last unless part of the leaf does not reach it at all. Refuse that (the caller
+    // then tries fewer partitions, down to L_ff whole). A component of the mesh inside a leaf,
+    // away from the separators, has not caused it (tests/arap/partition_test.cpp).
+    const auto* perm = static_cast<const int*>(leaf.factor->Perm);
+    leaf.freeIndex.resize(leaf.n);
+    leaf.boundary.resize(s);
+    for (std::size_t j = 0; j < leaf.n + s; ++j) {
       const auto local = static_cast<std::size_t>(perm[j]);
-      if ((j < half.n) != (local < half.n)) return makeError("the separator did not stay last");
-      if (j < half.n)
-        half.freeIndex[j] = selected[local];
+      if ((j < leaf.n) != (local < leaf.n)) return makeError("the separator did not stay last");
+      if (j < leaf.n)
+        leaf.freeIndex[j] = selected[local];
       else
-        half.separatorIndex[j - half.n] = static_cast<std::int32_t>(local - half.n);
+        leaf.boundary[j - leaf.n] = boundary[local - leaf.n];
     }
-    // L'_h, scattered to separator indices (rows) and factor columns, then L'_h L'_hᵀ.
-    const auto [p, rows, nz, values] = FactorColumns(*half.factor);
-    Eigen::MatrixXd last =
-        Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(s));
+    // L'_l in factor columns, then C_l = L'_l L'_lᵀ − K_BB (K_BB: M_l's last block, whose
+    // rows and columns are B_l in `boundary` order).
+    const auto [p, rows, nz, values] = FactorColumns(*leaf.factor);
+    const auto size = static_cast<Eigen::Index>(s);
+    Eigen::MatrixXd last = Eigen::MatrixXd::Zero(size, size);
     for (std::size_t q = 0; q < s; ++q) {
-      const std::size_t col = half.n + q;
+      const std::size_t col = leaf.n + q;
       for (int e = p[col]; e < p[col] + nz[col]; ++e)
-        last(half.separatorIndex[static_cast<std::size_t>(rows[e]) - half.n],
+        last(static_cast<Eigen::Index>(static_cast<std::size_t>(rows[e]) - leaf.n),
              static_cast<Eigen::Index>(q)) = values[e];
     }
-    half.update = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(s));
-    half.update.selfadjointView<Eigen::Lower>().rankUpdate(last);
+    leaf.update = Eigen::MatrixXd::Zero(size, size);
+    leaf.update.selfadjointView<Eigen::Lower>().rankUpdate(last);
+    // Factor column n + q is B_l's entry perm[n + q] − n of M_l.
+    std::vector<std::int32_t> columnOf(s);
+    for (std::size_t q = 0; q < s; ++q)
+      columnOf[static_cast<std::size_t>(perm[leaf.n + q]) - leaf.n] = static_cast<std::int32_t>(q);
+    for (std::size_t c = leaf.n; c < m.n; ++c)
+      for (auto e = m.start[c]; e < m.start[c + 1]; ++e) {
+        const auto r = static_cast<std::size_t>(m.rows[e]);
+        if (r < leaf.n) continue;
+        const std::int32_t qr = columnOf[r - leaf.n], qc = columnOf[c - leaf.n];
+        leaf.update(std::max(qr, qc), std::min(qr, qc)) -= m.values[static_cast<std::size_t>(e)];
+      }
     // The conversion from supernodal form keeps the zeros that relaxed supernodes store (a
-    // fifth of the half's columns on igea): drop them from the half's columns, which leaves
+    // fifth of the half's columns on igea): drop them from the leaf's columns, which leaves
     // the factor unpacked (a column's entries start at p[j] and number nz[j]) and every solve
     // with less to read. The diagonal, first in each column, is not zero.
-    for (std::size_t col = 0; col < half.n; ++col) {
+    for (std::size_t col = 0; col < leaf.n; ++col) {
       int kept = p[col];
       for (int e = p[col]; e < p[col] + nz[col]; ++e)
         if (values[e] != 0.0) {
@@ -487,20 +588,76 @@ class HalvesSystem final : public System {
           values[kept++] = values[e];
         }
       nz[col] = kept - p[col];
-      half.ownNonZeros += static_cast<std::size_t>(nz[col]);
+      leaf.ownNonZeros += static_cast<std::size_t>(nz[col]);
     }
-    half.work.assign(3 * (half.n + s), 0.0);
+    leaf.work.assign(3 * (leaf.n + s), 0.0);
     return {};
   }
 
-  // y_h = L_hh⁻¹ b_h, leaving −L_Sh y_h in the separator's rows of the half's work.
-  static void forward(const Half& half, const FreeVectors& b) {
-    const auto [p, rows, nz, values] = FactorColumns(*half.factor);
-    double* w = half.work.data();
-    for (std::size_t j = 0; j < half.n; ++j)
-      for (int d = 0; d < 3; ++d) w[3 * j + d] = b(half.freeIndex[j], d);
-    std::fill(w + 3 * half.n, w + half.work.size(), 0.0);
-    for (std::size_t j = 0; j < half.n; ++j) {
+  // Node h's frontal matrix, its partial Cholesky, and its update for its parent.
+  Result<void> factorNode(const LowerColumns& a, const std::vector<std::int32_t>& separatorOf,
+                          std::size_t h) {
+    Node& node = nodes_[h];
+    const auto frontSize = static_cast<Eigen::Index>(node.front.size());
+    std::vector<std::int32_t> at(separator_.size(), -1);  // separator index → front row
+    for (std::size_t r = 0; r < node.front.size(); ++r)
+      at[static_cast<std::size_t>(node.front[r])] = static_cast<std::int32_t>(r);
+    Eigen::MatrixXd f = Eigen::MatrixXd::Zero(frontSize, frontSize);
+    // K's entries with both ends in the front and one in S_h: the vertices of the front's
+    // columns (lower storage puts an entry in the column of the smaller free index).
+    const auto own = static_cast<std::int32_t>(node.size);
+    for (const std::int32_t g : node.front) {
+      const auto c = static_cast<std::size_t>(separator_[static_cast<std::size_t>(g)]);
+      for (auto e = a.start[c]; e < a.start[c + 1]; ++e) {
+        const std::int32_t gr = separatorOf[static_cast<std::size_t>(a.rows[e])];
+        if (gr < 0) continue;
+        const std::int32_t fr = at[static_cast<std::size_t>(gr)],
+                           fc = at[static_cast<std::size_t>(g)];
+        if (fr < 0 || (fr >= own && fc >= own)) continue;
+        f(std::max(fr, fc), std::min(fr, fc)) += a.values[static_cast<std::size_t>(e)];
+      }
+    }
+    // The children's updates: a leaf's over its boundary, a node's over this whole front.
+    for (const std::size_t child : {2 * h, 2 * h + 1}) {
+      if (child >= leaves_.size()) {
+        Leaf& leaf = leaves_[child - leaves_.size()];
+        for (std::size_t qc = 0; qc < leaf.boundary.size(); ++qc) {
+          const std::int32_t fc = at[static_cast<std::size_t>(leaf.boundary[qc])];
+          for (std::size_t qr = qc; qr < leaf.boundary.size(); ++qr) {
+            const std::int32_t fr = at[static_cast<std::size_t>(leaf.boundary[qr])];
+            f(std::max(fr, fc), std::min(fr, fc)) +=
+                leaf.update(static_cast<Eigen::Index>(qr), static_cast<Eigen::Index>(qc));
+          }
+        }
+        leaf.update = {};
+      } else {
+        Node& below = nodes_[child];
+        f.triangularView<Eigen::Lower>() += below.update;
+        below.update = {};
+      }
+    }
+    const auto s = static_cast<Eigen::Index>(node.size);
+    const Eigen::Index rest = frontSize - s;
+    node.work.resize(rest, 3);
+    node.update = f.bottomRightCorner(rest, rest);
+    if (s == 0) return {};  // nothing to eliminate: the children's updates pass through
+    node.diagonal.compute(f.topLeftCorner(s, s));
+    if (node.diagonal.info() != Eigen::Success) return makeError(kNotPositiveDefinite);
+    if (rest == 0) return {};  // the root
+    node.below = f.bottomLeftCorner(rest, s);
+    node.diagonal.matrixU().solveInPlace<Eigen::OnTheRight>(node.below);
+    node.update.selfadjointView<Eigen::Lower>().rankUpdate(node.below, -1.0);
+    return {};
+  }
+
+  // y_l = L_ll⁻¹ b_l, leaving −L_Bl y_l in the boundary's rows of the leaf's work.
+  static void forward(const Leaf& leaf, const FreeVectors& b) {
+    const auto [p, rows, nz, values] = FactorColumns(*leaf.factor);
+    double* w = leaf.work.data();
+    for (std::size_t j = 0; j < leaf.n; ++j)
+      for (int d = 0; d < 3; ++d) w[3 * j + d] = b(leaf.freeIndex[j], d);
+    std::fill(w + 3 * leaf.n, w + leaf.work.size(), 0.0);
+    for (std::size_t j = 0; j < leaf.n; ++j) {
       const int begin = p[j], end = p[j] + nz[j];
       const double inverse = 1.0 / values[begin];  // the diagonal comes first
       const double y0 = w[3 * j] * inverse, y1 = w[3 * j + 1] * inverse,
@@ -518,14 +675,13 @@ class HalvesSystem final : public System {
     }
   }
 
-  // x_h = L_hhᵀ⁻¹ (y_h − L_Shᵀ x_S), with x_S already in x.
-  void backward(const Half& half, FreeVectors& x) const {
-    const auto [p, rows, nz, values] = FactorColumns(*half.factor);
-    double* w = half.work.data();
-    for (std::size_t q = 0; q < separator_.size(); ++q)
-      for (int d = 0; d < 3; ++d)
-        w[3 * (half.n + q) + d] = separatorRhs_(half.separatorIndex[q], d);
-    for (std::size_t j = half.n; j-- > 0;) {
+  // x_l = L_llᵀ⁻¹ (y_l − L_Blᵀ x_B), with x_B in the separators' work.
+  void backward(const Leaf& leaf, FreeVectors& x) const {
+    const auto [p, rows, nz, values] = FactorColumns(*leaf.factor);
+    double* w = leaf.work.data();
+    for (std::size_t q = 0; q < leaf.boundary.size(); ++q)
+      for (int d = 0; d < 3; ++d) w[3 * (leaf.n + q) + d] = separatorWork_(leaf.boundary[q], d);
+    for (std::size_t j = leaf.n; j-- > 0;) {
       const int begin = p[j], end = p[j] + nz[j];
       double x0 = w[3 * j], x1 = w[3 * j + 1], x2 = w[3 * j + 2];
       for (int e = begin + 1; e < end; ++e) {
@@ -539,14 +695,14 @@ class HalvesSystem final : public System {
       w[3 * j] = x0 * inverse;
       w[3 * j + 1] = x1 * inverse;
       w[3 * j + 2] = x2 * inverse;
-      for (int d = 0; d < 3; ++d) x(half.freeIndex[j], d) = w[3 * j + d];
+      for (int d = 0; d < 3; ++d) x(leaf.freeIndex[j], d) = w[3 * j + d];
     }
   }
 
-  std::array<Half, 2> halves_;
-  std::vector<std::int32_t> separator_;   // free indices of the separator
-  Eigen::LLT<Eigen::MatrixXd> schur_;     // L_S
-  mutable Eigen::MatrixXd separatorRhs_;  // s × 3: the separator's right-hand side, then x_S
+  std::vector<Leaf> leaves_;               // P
+  std::vector<Node> nodes_;                // P, by heap index; [0] unused
+  std::vector<std::int32_t> separator_;    // free indices of the separators, deeper nodes first
+  mutable Eigen::MatrixXd separatorWork_;  // separators × 3: right-hand side, y, then x
 };
 
 #else
@@ -604,78 +760,136 @@ LowerColumns fullLaplacianPattern(const Topology& t) {
   return a;
 }
 
-// The free indices of half 0, half 1 and the separator, each in elimination order, when a
-// Halves ordering splits this free set usefully: each half keeps at least a fifth of it and
-// the separator is small enough that its dense block costs little beside the halves.
-std::optional<std::array<std::vector<std::int32_t>, 3>> freeParts(
-    const Ordering& ordering, const std::vector<std::int32_t>& order,
-    const std::vector<std::uint32_t>& freeVertices) {
-  if (ordering.part.empty()) return std::nullopt;
-  std::array<std::vector<std::int32_t>, 3> parts;
-  for (const std::int32_t k : order)
-    parts[ordering.part[freeVertices[static_cast<std::size_t>(k)]]].push_back(k);
+// The free indices of a partitioned factor with `count` leaves (a power of two, at most the
+// ordering's), each list in elimination order, from a Halves ordering: its tree's nodes deeper
+// than log2(count) merge into leaves. Refused where it does not split this free set usefully:
+// where the largest leaf, which the others wait for, holds over 1.6 times its fair share (in
+// halves: the smaller half keeps less than a fifth of the free vertices) or a leaf is empty,
+// where a separator is larger than options.maxSeparator, or where all of them together hold
+// over a sixteenth of the free vertices.
+std::optional<FreeParts> freeParts(const Ordering& ordering, const std::vector<std::int32_t>& order,
+                                   const std::vector<std::uint32_t>& freeVertices,
+                                   std::size_t count, const SolverOptions& options) {
+  const std::size_t tree = ordering.partitions;
+  if (ordering.part.empty() || count < 2 || count > tree) return std::nullopt;
+  int treeDepth = 0, depth = 0;
+  while ((std::size_t{1} << treeDepth) < tree) ++treeDepth;
+  while ((std::size_t{1} << depth) < count) ++depth;
+  FreeParts parts;
+  parts.leaves.resize(count);
+  parts.separators.resize(count);
+  for (const std::int32_t k : order) {
+    const std::size_t id = ordering.part[freeVertices[static_cast<std::size_t>(k)]];
+    // The heap node of `id`, and its depth.
+    const std::size_t heap = id < tree ? tree + id : id - tree + 1;
+    int level = 0;
+    while ((heap >> (level + 1)) != 0) ++level;
+    if (level >= depth)
+      parts.leaves[(heap >> (level - depth)) - count].push_back(k);
+    else
+      parts.separators[heap].push_back(k);
+  }
   const std::size_t nf = freeVertices.size();
-  const std::size_t s = parts[2].size();
-  if (std::min(parts[0].size(), parts[1].size()) * 5 < nf || s == 0 || s > kMaxSeparator ||
-      s * 16 > nf)
+  std::size_t separators = 0, smallest = nf, largest = 0;
+  for (std::size_t h = 1; h < count; ++h) {
+    if (parts.separators[h].size() > options.maxSeparator) return std::nullopt;
+    separators += parts.separators[h].size();
+  }
+  for (const auto& leaf : parts.leaves) {
+    smallest = std::min(smallest, leaf.size());
+    largest = std::max(largest, leaf.size());
+  }
+  if (smallest == 0 || largest * count * 5 > nf * 8 || separators == 0 || separators * 16 > nf)
     return std::nullopt;
   return parts;
 }
 
-// Cuts the mesh in two by the plane through the median vertex across the bounding box's
-// longest axis; the separator is the vertices of the lower side with a neighbour on the other,
-// so no edge joins what is left of the two sides. Returns 0, 1 or 2 (separator) per vertex.
-std::vector<std::uint8_t> cutInTwo(const ArapModel& model) {
+// Cuts the mesh by planes, `levels` times: each region of the last cut (at first the whole
+// mesh) through its median vertex across its bounding box's longest axis. A region's
+// separator is the vertices of its lower side with a neighbour on its upper side, so no edge
+// joins what is left of the two sides. Returns per vertex the part of the tree it is in (see
+// Ordering::part; 2^levels leaves).
+std::vector<std::uint8_t> cutRecursively(const ArapModel& model, int levels) {
   const Positions& p = model.rest.positions;
   const Topology& t = model.topology;
   const std::size_t n = t.vertexCount();
-  Eigen::Index axis = 0;
-  (p.colwise().maxCoeff() - p.colwise().minCoeff()).maxCoeff(&axis);
-  std::vector<std::uint32_t> byCoordinate(n);
-  for (std::uint32_t v = 0; v < n; ++v) byCoordinate[v] = v;
-  const auto middle = byCoordinate.begin() + static_cast<std::ptrdiff_t>(n / 2);
-  std::nth_element(byCoordinate.begin(), middle, byCoordinate.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return p(a, axis) < p(b, axis); });
-  std::vector<std::uint8_t> part(n, 0);
-  for (auto it = middle; it != byCoordinate.end(); ++it) part[*it] = 1;
-  for (std::uint32_t v = 0; v < n; ++v) {
-    if (part[v] != 0) continue;
-    for (std::uint32_t e = t.offsets[v]; e < t.offsets[v + 1]; ++e)
-      if (part[t.neighbors[e]] == 1) {
-        part[v] = 2;
-        break;
+  const std::size_t count = std::size_t{1} << levels;
+  // Per vertex, the heap node of its region, or of its separator where `fixed`.
+  std::vector<std::uint32_t> node(n, 1);
+  std::vector<std::uint8_t> fixed(n, 0);
+  for (int level = 0; level < levels; ++level) {
+    const std::uint32_t begin = 1u << level, end = 2u << level;
+    std::vector<std::vector<std::uint32_t>> members(end - begin);
+    for (std::uint32_t v = 0; v < n; ++v)
+      if (!fixed[v]) members[node[v] - begin].push_back(v);
+    for (std::uint32_t h = begin; h < end; ++h) {
+      auto& region = members[h - begin];
+      if (region.empty()) continue;
+      Eigen::RowVector3d low = p.row(region[0]), high = low;
+      for (const std::uint32_t v : region) {
+        low = low.cwiseMin(p.row(v));
+        high = high.cwiseMax(p.row(v));
+      }
+      Eigen::Index axis = 0;
+      (high - low).maxCoeff(&axis);
+      const auto middle = region.begin() + static_cast<std::ptrdiff_t>(region.size() / 2);
+      std::nth_element(region.begin(), middle, region.end(),
+                       [&](std::uint32_t a, std::uint32_t b) { return p(a, axis) < p(b, axis); });
+      for (auto it = region.begin(); it != region.end(); ++it)
+        node[*it] = it < middle ? 2 * h : 2 * h + 1;
+    }
+    for (std::uint32_t h = begin; h < end; ++h)
+      for (const std::uint32_t v : members[h - begin]) {
+        if (node[v] != 2 * h) continue;
+        for (std::uint32_t e = t.offsets[v]; e < t.offsets[v + 1]; ++e) {
+          const std::uint32_t u = t.neighbors[e];
+          if (!fixed[u] && node[u] == 2 * h + 1) {
+            node[v] = h;
+            fixed[v] = 1;
+            break;
+          }
+        }
       }
   }
+  std::vector<std::uint8_t> part(n);
+  for (std::uint32_t v = 0; v < n; ++v)
+    part[v] = static_cast<std::uint8_t>(fixed[v] ? count + node[v] - 1 : node[v] - count);
   return part;
 }
 
-// AMD on the two halves of a cut (in parallel), then the separator: the order of a Halves
-// ordering. Empty when CHOLMOD fails.
-std::vector<std::int32_t> orderHalves(const LowerColumns& pattern,
-                                      const std::vector<std::uint8_t>& part) {
-  std::array<std::vector<std::int32_t>, 3> members;
+// AMD on each leaf of a cut (in parallel), then the separators, deeper nodes first: the order
+// of a Halves ordering with `count` leaves. Empty when CHOLMOD fails.
+std::vector<std::int32_t> orderPartitions(const LowerColumns& pattern,
+                                          const std::vector<std::uint8_t>& part,
+                                          std::size_t count) {
+  std::vector<std::vector<std::int32_t>> members(2 * count - 1);
   for (std::uint32_t v = 0; v < part.size(); ++v)
     members[part[v]].push_back(static_cast<std::int32_t>(v));
-  std::array<bool, 2> ok{};
-  detail::ThreadPool::shared().forChunks(2, 1, [&](std::int64_t h, std::int64_t, unsigned) {
-    const detail::CholmodThreadScope threads;
-    auto& half = members[static_cast<std::size_t>(h)];
-    std::vector<std::int32_t> position(pattern.n, -1);
-    const LowerColumns sub = principal(pattern, half, position);
-    cholmod_common common;
-    startQuiet(common);
-    cholmod_sparse view = viewOf(sub, true);
-    std::vector<std::int32_t> local(sub.n);
-    ok[static_cast<std::size_t>(h)] =
-        sub.n == 0 || cholmod_amd(&view, nullptr, 0, local.data(), &common);
-    cholmod_finish(&common);
-    for (auto& k : local) k = half[static_cast<std::size_t>(k)];
-    half = std::move(local);
-  });
-  if (!ok[0] || !ok[1]) return {};
+  std::vector<std::uint8_t> ok(count, 0);
+  detail::ThreadPool::shared().forChunks(
+      static_cast<std::int64_t>(count), 1, [&](std::int64_t l, std::int64_t, unsigned) {
+        const detail::CholmodThreadScope threads;
+        auto& leaf = members[static_cast<std::size_t>(l)];
+        std::vector<std::int32_t> position(pattern.n, -1);
+        const LowerColumns sub = principal(pattern, leaf, position);
+        cholmod_common common;
+        startQuiet(common);
+        cholmod_sparse view = viewOf(sub, true);
+        std::vector<std::int32_t> local(sub.n);
+        ok[static_cast<std::size_t>(l)] =
+            sub.n == 0 || cholmod_amd(&view, nullptr, 0, local.data(), &common);
+        cholmod_finish(&common);
+        for (auto& k : local) k = leaf[static_cast<std::size_t>(k)];
+        leaf = std::move(local);
+      });
+  if (std::find(ok.begin(), ok.end(), 0) != ok.end()) return {};
   std::vector<std::int32_t> order;
   order.reserve(part.size());
-  for (const auto& m : members) order.insert(order.end(), m.begin(), m.end());
+  for (std::size_t l = 0; l < count; ++l)
+    order.insert(order.end(), members[l].begin(), members[l].end());
+  // members[count + h − 1] is the separator of heap node h: h from count − 1 down to 1.
+  for (std::size_t id = 2 * count - 1; id-- > count;)
+    order.insert(order.end(), members[id].begin(), members[id].end());
   return order;
 }
 
@@ -683,7 +897,16 @@ std::vector<std::int32_t> orderHalves(const LowerColumns& pattern,
 
 }  // namespace
 
-std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, OrderingMethod method) {
+unsigned SolverOptions::partitions() const {
+  const unsigned budget =
+      threads != 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+  unsigned count = 1;
+  while (count * 2 <= std::min(budget, kMaxPartitions)) count *= 2;
+  return count;
+}
+
+std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, OrderingMethod method,
+                                                const SolverOptions& options) {
   trace::Scope span("ordering", "solve");
   auto ordering = std::make_shared<Ordering>();
   ordering->method = "none";
@@ -699,18 +922,26 @@ std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, Ordering
   // Measured on the bend benchmark (2 cores, cotan_clamped, igea 134k vertices): METIS leaves
   // a quarter less fill than AMD (4.2M against 5.8M non-zeros) and solves a third faster, but
   // orders five times slower, which costs more than it saves on a cold start; Auto takes AMD
-  // (on the halves, from kCutFrom vertices).
+  // (on the partitions, from options.cutFrom vertices).
   bool done = false;
   // Measured on igea (`arap bench`, 2 cores, medians of 5): AMD on the two halves in parallel
-  // (ordering 88–92 → 40–53 ms) and the halves factored on two threads (see HalvesSystem)
-  // took the cold factorization from 461–467 to 296–411 ms and a refactorization from 301–312
-  // to 226–284 ms, with 1 % more non-zeros in the factor; the cut itself takes about 3 ms.
-  if (method == OrderingMethod::Halves || (method == OrderingMethod::Auto && a.n >= kCutFrom)) {
-    auto part = cutInTwo(model);
-    if (auto halves = orderHalves(a, part); !halves.empty()) {
-      order = std::move(halves);
+  // (ordering 88–92 → 40–53 ms) and the halves factored on two threads (see
+  // PartitionedSystem) took the cold factorization from 461–467 to 296–411 ms and a
+  // refactorization from 301–312 to 226–284 ms, with 1 % more non-zeros in the factor; the cut
+  // itself takes about 3 ms. SolverOptions::cutFrom (40k) is where the halves began to pay.
+  const unsigned partitions = options.partitions();
+  if (method == OrderingMethod::Halves ||
+      (method == OrderingMethod::Auto && a.n >= options.cutFrom && partitions >= 2)) {
+    const unsigned count = std::max(2u, partitions);
+    int levels = 0;
+    while ((1u << levels) < count) ++levels;
+    auto part = cutRecursively(model, levels);
+    if (auto nested = orderPartitions(a, part, count); !nested.empty()) {
+      order = std::move(nested);
       ordering->part = std::move(part);
-      ordering->method = "halves+amd";
+      ordering->partitions = count;
+      ordering->method =
+          count == 2 ? "halves+amd" : "partitioned-" + std::to_string(count) + "+amd";
       done = true;
     }
   }
@@ -724,6 +955,7 @@ std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model, Ordering
 #else
   (void)model;
   (void)method;
+  (void)options;
 #endif
   return ordering;
 }
@@ -775,7 +1007,8 @@ void System::solve(const Positions& rhs, Positions& positions) const {
 Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
                                                     std::span<const std::uint8_t> constrained,
                                                     SolverKind kind,
-                                                    std::shared_ptr<const Ordering> ordering) {
+                                                    std::shared_ptr<const Ordering> ordering,
+                                                    const SolverOptions& options) {
   trace::Scope span("factorize", "solve");
   const auto start = std::chrono::steady_clock::now();
   const Topology& t = model.topology;
@@ -853,7 +1086,7 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
     const detail::CholmodThreadScope threads;
     // An ordering computed here counts in factorizeMs (measured from `start`).
     const bool orderHere = !ordering;
-    if (orderHere) ordering = computeOrdering(model);
+    if (orderHere) ordering = computeOrdering(model, OrderingMethod::Auto, options);
     std::vector<std::int32_t> order;
     if (!ordering->order.empty()) {
       order.reserve(nf);
@@ -867,16 +1100,20 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
     // the factorization.
     const bool supernodal =
         kind == SolverKind::Cholmod || (kind == SolverKind::Auto && nf >= kSimplicialBelow);
-    if (auto parts = freeParts(*ordering, order, freeVertices); parts) {
-      auto halves = std::make_unique<HalvesSystem>();
-      if (auto r = halves->factor(lff, *parts, kind); r) {
-        halves->orderingMs_ = orderHere ? ordering->ms : 0;
-        halves->orderingName_ = ordering->method;
-        return finish(std::move(halves), [](HalvesSystem&) { return Result<void>{}; });
+    // As many partitions as the budget allows, fewer where a cut does not pay or a leaf's
+    // separator did not stay last; L_ff whole where none does.
+    for (std::size_t count = std::min<std::size_t>(options.partitions(), ordering->partitions);
+         count >= 2; count /= 2) {
+      auto parts = freeParts(*ordering, order, freeVertices, count, options);
+      if (!parts) continue;
+      auto partitioned = std::make_unique<PartitionedSystem>(count);
+      if (auto r = partitioned->factor(lff, *parts, kind); r) {
+        partitioned->orderingMs_ = orderHere ? ordering->ms : 0;
+        partitioned->orderingName_ = ordering->method;
+        return finish(std::move(partitioned), [](PartitionedSystem&) { return Result<void>{}; });
       } else if (r.error().message == kNotPositiveDefinite) {
         return r.error();
       }
-      // Otherwise (the separator did not stay last) factor L_ff whole, below.
     }
     auto system = std::make_unique<CholmodSystem>();
     system->solverName_ = supernodal ? "cholmod-supernodal" : "cholmod-simplicial";

@@ -31,6 +31,7 @@ struct BenchArgs {
   std::string weights = "cotan_clamped";
   std::string energy = "spokes";
   std::string multires = "auto";
+  unsigned threads = 0;  // the solver's thread budget (0: the machine's cores)
   std::string output;
   std::string trace;
 };
@@ -157,14 +158,18 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
   std::shared_ptr<const arap::System> system;
   std::shared_ptr<const arap::Ordering> ordering;
   const auto n = model.rest.vertexCount();
+  const arap::SolverOptions solverOptions{.threads = args.threads};
+  const unsigned solverThreads =
+      args.threads != 0 ? args.threads : std::thread::hardware_concurrency();
   for (int k = 0; k < std::max(1, args.factorizations); ++k) {
-    auto built = arap::System::build(model, bend.constraints.constrainedMask(n));
+    auto built = arap::System::build(model, bend.constraints.constrainedMask(n),
+                                     arap::SolverKind::Auto, {}, solverOptions);
     if (!built) return arap::makeError(name + ": " + built.error().message);
     coldMs.push_back(built.value()->factorizeMs());
     system = std::move(built.value());
-    if (k == 0) ordering = arap::computeOrdering(model);
+    if (k == 0) ordering = arap::computeOrdering(model, arap::OrderingMethod::Auto, solverOptions);
     auto other = arap::System::build(model, wider.constraints.constrainedMask(n),
-                                     arap::SolverKind::Auto, ordering);
+                                     arap::SolverKind::Auto, ordering, solverOptions);
     if (!other) return arap::makeError(name + ": " + other.error().message);
     warmMs.push_back(other.value()->factorizeMs());
   }
@@ -213,7 +218,8 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                         {"backend", choice->name},
                         {"solver", system->solverName()},
                         {"ordering", system->orderingName()},
-                        {"threads", std::thread::hardware_concurrency()},
+                        {"threads", solverThreads},
+                        {"partitions", system->partitions()},
                         {"model_ms", modelMs},
                         {"factorize_ms", factorizeMs},
                         {"ordering_ms", system->orderingMs()},
@@ -310,6 +316,8 @@ void registerBench(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--energy", args->energy, "spokes, spokes_and_rims or sr_arap");
   cmd->add_option("--multires", args->multires,
                   "also time a multiresolution run: auto (from 30k vertices), on or off");
+  cmd->add_option("--threads", args->threads,
+                  "the solver's thread budget: partitions of the factorization (0: all cores)");
   cmd->add_option("-o,--output", args->output, "also write the JSON here");
   addTraceOption(cmd, args->trace);
   cmd->callback([args, &runner] {

@@ -274,6 +274,10 @@ double differenceFromEigen(const arap::ArapModel& model, std::span<const std::ui
   return worst;
 }
 
+// The thread budget of the halves (the machine's cores would cut more finely on a larger
+// machine; tests/arap/partition_test.cpp covers other counts).
+const arap::SolverOptions kTwoThreads{.threads = 2};
+
 // A Halves ordering cuts the mesh in two: the halves are factored on two threads and joined
 // through the separator's dense Schur complement. Same solution as Eigen's, a factor pattern
 // that counts every non-zero, and whole-matrix factoring where the cut leaves one half with
@@ -282,7 +286,7 @@ TEST(System, HalvesFactorizationMatchesEigen) {
   const auto tube = arap::makeTube(64, 24);
   const auto bend = arap::makeBendScenario(tube);
   const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
-  const auto ordering = arap::computeOrdering(model, arap::OrderingMethod::Halves);
+  const auto ordering = arap::computeOrdering(model, arap::OrderingMethod::Halves, kTwoThreads);
   if (ordering->method == "none") GTEST_SKIP() << "no CHOLMOD";
   ASSERT_EQ(ordering->method, "halves+amd");
   ASSERT_EQ(ordering->part.size(), tube.vertexCount());
@@ -298,7 +302,7 @@ TEST(System, HalvesFactorizationMatchesEigen) {
 
   const auto mask = bend.constraints.constrainedMask(tube.vertexCount());
   for (auto kind : {arap::SolverKind::Auto, arap::SolverKind::Cholmod}) {
-    auto system = arap::System::build(model, mask, kind, ordering);
+    auto system = arap::System::build(model, mask, kind, ordering, kTwoThreads);
     ASSERT_TRUE(system.ok()) << system.error().message;
     EXPECT_NE((*system)->solverName().find("-halves"), std::string::npos);
     EXPECT_LT(differenceFromEigen(model, mask, **system), 1e-10) << (*system)->solverName();
@@ -310,7 +314,7 @@ TEST(System, HalvesFactorizationMatchesEigen) {
   std::size_t keptFree = 0;
   for (std::uint32_t v = 0; v < tube.vertexCount(); ++v)
     if (ordering->part[v] == 1 && !lopsided[v] && ++keptFree > 20) lopsided[v] = 1;
-  auto whole = arap::System::build(model, lopsided, arap::SolverKind::Auto, ordering);
+  auto whole = arap::System::build(model, lopsided, arap::SolverKind::Auto, ordering, kTwoThreads);
   ASSERT_TRUE(whole.ok()) << whole.error().message;
   EXPECT_EQ((*whole)->solverName().find("-halves"), std::string::npos);
   EXPECT_LT(differenceFromEigen(model, lopsided, **whole), 1e-10);
@@ -335,11 +339,11 @@ TEST(System, HalvesWithAComponentAwayFromTheSeparator) {
   auto bend = arap::makeBendScenario(mesh);
   bend.constraints.fixed.push_back(offset);  // anchors the small tube
   const auto model = arap::buildModel(both, WeightType::CotanClamped, EnergyType::Spokes);
-  const auto ordering = arap::computeOrdering(model, arap::OrderingMethod::Halves);
+  const auto ordering = arap::computeOrdering(model, arap::OrderingMethod::Halves, kTwoThreads);
   if (ordering->method == "none") GTEST_SKIP() << "no CHOLMOD";
   for (std::uint32_t v = offset; v < both.vertexCount(); ++v) EXPECT_EQ(ordering->part[v], 0);
   const auto mask = bend.constraints.constrainedMask(both.vertexCount());
-  auto system = arap::System::build(model, mask, arap::SolverKind::Auto, ordering);
+  auto system = arap::System::build(model, mask, arap::SolverKind::Auto, ordering, kTwoThreads);
   ASSERT_TRUE(system.ok()) << system.error().message;
   EXPECT_LT(differenceFromEigen(model, mask, **system), 1e-10) << (*system)->solverName();
 }
@@ -352,11 +356,11 @@ TEST(System, RefusesAnIndefiniteMatrix) {
   auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
   for (double& w : model.edgeWeights) w = -w;
   const auto mask = bend.constraints.constrainedMask(tube.vertexCount());
-  const auto halves = arap::computeOrdering(model, arap::OrderingMethod::Halves);
+  const auto halves = arap::computeOrdering(model, arap::OrderingMethod::Halves, kTwoThreads);
   for (const auto kind :
        {arap::SolverKind::Eigen, arap::SolverKind::Auto, arap::SolverKind::Cholmod})
     for (const auto& ordering : {std::shared_ptr<const arap::Ordering>{}, halves}) {
-      auto system = arap::System::build(model, mask, kind, ordering);
+      auto system = arap::System::build(model, mask, kind, ordering, kTwoThreads);
       ASSERT_FALSE(system.ok()) << (*system)->solverName();
       if (system.error().message.find("no CHOLMOD") != std::string::npos) continue;
       EXPECT_NE(system.error().message.find("not positive definite"), std::string::npos)
@@ -364,13 +368,13 @@ TEST(System, RefusesAnIndefiniteMatrix) {
     }
 }
 
-// From 40k vertices the Auto ordering cuts the mesh in halves.
+// From 40k vertices the Auto ordering cuts the mesh, in halves with a budget of two threads.
 TEST(System, LargeMeshIsFactoredInHalvesByDefault) {
   const auto tube = arap::makeTube(420, 120);  // 50,400 vertices
   const auto bend = arap::makeBendScenario(tube);
   const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
   const auto mask = bend.constraints.constrainedMask(model.rest.vertexCount());
-  auto system = arap::System::build(model, mask);
+  auto system = arap::System::build(model, mask, arap::SolverKind::Auto, {}, kTwoThreads);
   ASSERT_TRUE(system.ok()) << system.error().message;
   if ((*system)->solverName() == "eigen-simplicial-ldlt") GTEST_SKIP() << "no CHOLMOD";
   EXPECT_EQ((*system)->orderingName(), "halves+amd");

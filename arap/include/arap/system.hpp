@@ -1,5 +1,6 @@
 #pragma once
 // The global step for one constrained set: L_ff p_f = b_f − L_fc x_c, factored once.
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -18,28 +19,56 @@ namespace arap {
 /// otherwise (logged once). Cholmod forces the supernodal factorization.
 enum class SolverKind { Auto, Cholmod, CholmodSimplicial, Eigen };
 
-/// Fill-reducing orderings. Halves cuts the mesh in two by a plane, orders each half with AMD
-/// (the two in parallel) and puts the separator between them last, so that a System can factor
-/// the two halves on two cores (see System::build). Auto takes Halves from 40k vertices and AMD
-/// below (see computeOrdering for the measurements behind these choices).
+/// Fill-reducing orderings. Halves cuts the mesh by planes, recursively, into a tree of
+/// partitions (two or more, from the thread budget: SolverOptions::partitions), orders each
+/// partition with AMD (in parallel) and puts the separators after them, deepest first, so that
+/// a System can factor the partitions on several cores (see System::build). Auto takes Halves
+/// from SolverOptions::cutFrom vertices, when the budget allows two partitions, and AMD below
+/// (see computeOrdering for the measurements behind these choices).
 enum class OrderingMethod { Auto, Amd, Halves };
+
+/// How much of the machine a factorization and its solves may use, and the sizes from which
+/// partitioning pays. The defaults were measured on 2 cores (see system.cpp).
+struct SolverOptions {
+  /// Thread budget: 0 takes the machine's cores (std::thread::hardware_concurrency). The mesh
+  /// is cut into the largest power of two of partitions not above it (at most kMaxPartitions):
+  /// 1 thread factors whole, 2 in halves.
+  unsigned threads = 0;
+  /// Vertices from which the Auto ordering partitions the mesh.
+  std::size_t cutFrom = 40000;
+  /// The largest separator (vertices of one node of the tree) a partitioned factor takes: its
+  /// block of the factor is dense, O(s²) memory and O(s³) work.
+  std::size_t maxSeparator = 3000;
+
+  static constexpr unsigned kMaxPartitions = 64;
+  /// The partition count the budget gives (a power of two, 1 to kMaxPartitions).
+  unsigned partitions() const;
+};
 
 /// A fill-reducing ordering of the whole mesh's Laplacian, computed once per mesh (and choice
 /// of weights): every System of the mesh restricts it to its free vertices instead of ordering
 /// again, so a change of constraints pays only for the symbolic and numeric factorization.
 struct Ordering {
   std::vector<std::int32_t> order;  // #V: the vertices in elimination order (empty: none)
-  std::string method;               // "amd", "halves+amd" or "none"
+  std::string method;               // "amd", "halves+amd", "partitioned-N+amd" or "none"
   double ms = 0;                    // time it took
-  // Halves only (empty otherwise), per vertex: 0 or 1 for the half it is in, 2 for the
-  // separator. `order` then lists half 0, half 1 and the separator, in that order.
+  // Halves only (empty otherwise): the tree of the cut, with `partitions` (P, a power of two)
+  // leaves. Per vertex, the leaf it is in (0 to P − 1) or the separator (P − 1 of them, one per
+  // node of the tree) it belongs to: node h of the tree, numbered as a heap (the root 1, the
+  // children of h 2h and 2h + 1, leaf i at P + i), is separator P + h − 1. For P = 2: 0 or 1 for
+  // the half, 2 for the separator. `order` lists the leaves in turn, then the separators, deeper
+  // nodes before shallower ones (P + P − 2 down to P).
   std::vector<std::uint8_t> part;
+  std::uint32_t partitions = 1;
 };
 
 /// Orders L's pattern. Without CHOLMOD in the build it returns an empty ordering ("none") and
 /// each System orders on its own.
+/// `options` gives the partition count of a Halves ordering (at least 2 when Halves is asked
+/// for) and the size from which Auto partitions.
 std::shared_ptr<const Ordering> computeOrdering(const ArapModel& model,
-                                                OrderingMethod method = OrderingMethod::Auto);
+                                                OrderingMethod method = OrderingMethod::Auto,
+                                                const SolverOptions& options = {});
 
 /// n_f by 3, one column per coordinate, rows in freeVertices() order: the layout the sparse
 /// solver reads and writes without copies.
@@ -56,16 +85,20 @@ class System {
  public:
   /// Builds L (from the model's weights), eliminates the constrained rows and columns, and
   /// factors L_ff, in the order `ordering` gives (computed here when null; its time then counts
-  /// in factorizeMs()). With a Halves ordering whose halves both keep a fair share of the free
-  /// vertices, the halves are factored on two threads and joined through the separator's dense
-  /// Schur complement (solverName() then ends in "-halves"). Refused, with a message naming the
+  /// in factorizeMs(), and `options` its partition count). With a Halves ordering, the tree of
+  /// its cut is used to as many partitions as the thread budget in `options` allows (and
+  /// fewer where a leaf would keep less than its fair share of the free vertices or a separator
+  /// is too large): the leaves are factored on the pool's threads and joined through their
+  /// separators' dense Schur complements up the tree (solverName() then ends in "-halves" for
+  /// two partitions, "-partitioned-N" for N). Refused, with a message naming the
   /// problem, when no vertex is free, when a connected component has free vertices but no
   /// constrained one, or when L_ff is not positive definite. Safe to call on a worker thread: it
   /// only reads the model.
   static Result<std::shared_ptr<const System>> build(const ArapModel& model,
                                                      std::span<const std::uint8_t> constrained,
                                                      SolverKind kind = SolverKind::Auto,
-                                                     std::shared_ptr<const Ordering> ordering = {});
+                                                     std::shared_ptr<const Ordering> ordering = {},
+                                                     const SolverOptions& options = {});
   virtual ~System() = default;
 
   /// L_fc x_c, reading the targets x_c from the constrained rows of `positions` (#V by 3).
@@ -92,6 +125,8 @@ class System {
   /// The ordering's share of factorizeMs() (0 when it was given), and its method.
   double orderingMs() const { return orderingMs_; }
   const std::string& orderingName() const { return orderingName_; }
+  /// The partitions factored on their own (1: L_ff factored whole).
+  std::size_t partitions() const { return partitions_; }
   /// Non-zeros of L_ff (lower triangle) and of its Cholesky factor.
   std::size_t matrixNonZeros() const { return matrixNonZeros_; }
   std::size_t factorNonZeros() const { return factorNonZeros_; }
@@ -122,6 +157,7 @@ class System {
   double orderingMs_ = 0;
   std::size_t matrixNonZeros_ = 0;
   std::size_t factorNonZeros_ = 0;
+  std::size_t partitions_ = 1;
   SparsityImage matrixPattern_;
 
  private:
