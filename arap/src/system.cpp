@@ -40,6 +40,7 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 constexpr std::size_t kSimplicialBelow = 40000;
 // Free vertices from which a solve runs in two lanes (see CholmodSystem::solve).
 constexpr std::size_t kSplitSolveFrom = 40000;
+
 double msSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -347,7 +348,9 @@ class PartitionedSystem final : public System {
   PartitionedSystem(const PartitionedSystem&) = delete;
   PartitionedSystem& operator=(const PartitionedSystem&) = delete;
 
-  Result<void> factor(const LowerColumns& a, const FreeParts& parts, SolverKind kind) {
+  /// `supernodalFrom`: the leaf size from which Auto factors a leaf supernodally.
+  Result<void> factor(const LowerColumns& a, const FreeParts& parts, SolverKind kind,
+                      std::size_t supernodalFrom) {
     const std::size_t count = parts.count();
     // Separators in one array, deeper nodes first (heap P − 1 down to 1), each node's rows
     // contiguous: index g of a separator vertex.
@@ -374,7 +377,7 @@ class PartitionedSystem final : public System {
         static_cast<std::int64_t>(count), 1, [&](std::int64_t l, std::int64_t, unsigned) {
           const detail::CholmodThreadScope threads;  // a worker's own OpenMP setting
           done[static_cast<std::size_t>(l)] =
-              factorLeaf(a, parts, separatorOf, static_cast<std::size_t>(l), kind);
+              factorLeaf(a, parts, separatorOf, static_cast<std::size_t>(l), kind, supernodalFrom);
         });
     for (const auto& r : done)
       if (!r) return r.error();
@@ -505,7 +508,7 @@ class PartitionedSystem final : public System {
 
   Result<void> factorLeaf(const LowerColumns& a, const FreeParts& parts,
                           const std::vector<std::int32_t>& separatorOf, std::size_t l,
-                          SolverKind kind) {
+                          SolverKind kind, std::size_t supernodalFrom) {
     Leaf& leaf = leaves_[l];
     const auto& own = parts.leaves[l];
     leaf.n = own.size();
@@ -531,7 +534,7 @@ class PartitionedSystem final : public System {
     std::vector<std::int32_t> order(selected.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::int32_t>(k);
     const bool supernodal =
-        kind == SolverKind::Cholmod || (kind == SolverKind::Auto && leaf.n >= kSimplicialBelow);
+        kind == SolverKind::Cholmod || (kind == SolverKind::Auto && leaf.n >= supernodalFrom);
     leaf.supernodal = supernodal;
     auto factor = factorLower(m, order, supernodal, leaf.common);
     if (!factor) return factor.error();
@@ -1107,7 +1110,7 @@ Result<std::shared_ptr<const System>> System::build(const ArapModel& model,
       auto parts = freeParts(*ordering, order, freeVertices, count, options);
       if (!parts) continue;
       auto partitioned = std::make_unique<PartitionedSystem>(count);
-      if (auto r = partitioned->factor(lff, *parts, kind); r) {
+      if (auto r = partitioned->factor(lff, *parts, kind, options.leafSupernodalFrom); r) {
         partitioned->orderingMs_ = orderHere ? ordering->ms : 0;
         partitioned->orderingName_ = ordering->method;
         return finish(std::move(partitioned), [](PartitionedSystem&) { return Result<void>{}; });

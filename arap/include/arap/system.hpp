@@ -39,6 +39,11 @@ struct SolverOptions {
   /// The largest separator (vertices of one node of the tree) a partitioned factor takes: its
   /// block of the factor is dense, O(s²) memory and O(s³) work.
   std::size_t maxSeparator = 3000;
+  /// Free vertices of a leaf from which Auto factors it supernodally (simplicial below). Lower
+  /// than for a whole factor (40k): a leaf's last block, its separators' Schur update, is
+  /// dense, and BLAS pays off there. Measured on igea (2 cores, 4 and 8 partitions: leaves of
+  /// 28k and 14k): cold factorization 1644 → 901 and 1388 → 961 ms.
+  std::size_t leafSupernodalFrom = 10000;
 
   static constexpr unsigned kMaxPartitions = 64;
   /// The partition count the budget gives (a power of two, 1 to kMaxPartitions).
