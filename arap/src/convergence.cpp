@@ -11,22 +11,28 @@ void ConvergenceMonitor::reset() {
   passed_ = 0;
   estimate_ = 0;
   converged_ = false;
+  needsPrecision_ = false;
 }
 
 bool ConvergenceMonitor::add(double residual) {
   history_[static_cast<std::size_t>(count_ % (kRateSpan + 1))] = residual;
   ++count_;
-  const int span = std::min(count_ - 1, kRateSpan);
+  // The rate only from a full span since the last reset (see the header).
   estimate_ = std::numeric_limits<double>::infinity();
-  if (span >= 1) {
+  double rate = std::numeric_limits<double>::infinity();
+  if (count_ > kRateSpan) {
     const double earlier =
-        history_[static_cast<std::size_t>((count_ - 1 - span) % (kRateSpan + 1))];
-    const double rate = earlier > 0 ? std::pow(residual / earlier, 1.0 / span) : 0.0;
+        history_[static_cast<std::size_t>((count_ - 1 - kRateSpan) % (kRateSpan + 1))];
+    rate = earlier > 0 ? std::pow(residual / earlier, 1.0 / kRateSpan) : 0.0;
     if (rate < 1) estimate_ = residual / (1 - rate);
   }
-  const bool pass = tolerance_ > 0 && (estimate_ <= tolerance_ || residual <= roundOff_);
+  const bool pass = tolerance_ > 0 && (estimate_ <= tolerance_ || residual <= kRoundOff);
   passed_ = pass ? passed_ + 1 : 0;
-  converged_ = passed_ >= 2 && count_ >= 3;
+  converged_ = passed_ >= 2 && count_ >= kMinIterations;
+  const bool coarse = precision_ > kRoundOff;
+  needsPrecision_ = coarse && tolerance_ > 0 && !converged_ &&
+                    (residual <= kPrecisionMargin * precision_ ||
+                     (rate >= 1 && std::isfinite(rate) && residual <= kStallMargin * precision_));
   return converged_;
 }
 

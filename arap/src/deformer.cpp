@@ -18,6 +18,21 @@ double msSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// The first iterations after a change move the pose far (igea's bend: 9e-2 of the diagonal in
+// the first, 1e-3 by the ninth) while the rotations turn, and the local/global map is far from
+// linear there. Anderson's extrapolations of those steps jumped into another basin: on igea
+// with cotan weights (12,152 negative) the accelerated run settled at a stable fixed point of
+// E = −3.7951e-4 (perturbed by 1e-5 of the diagonal, plain iterations went back to it), 1.2e-2
+// of the diagonal from where plain iterations go (−3.8119e-4 after 1000 of them, still
+// falling); judging the extrapolation against the plain step's energy instead of the current
+// one did not change that. Waiting for the tenth iteration and for the residual to fall to a
+// hundredth of the first one's (or to 1e-4 of the diagonal, for a small change such as a
+// drag's), the accelerated run stays in the plain iteration's basin: −3.8318e-4 after 300
+// iterations, −3.8455e-4 after 900.
+constexpr int kPlainIterations = 10;
+constexpr double kSettledFraction = 1e-2;
+constexpr double kSettledResidual = 1e-4;
+
 }  // namespace
 
 std::optional<Acceleration> parseAcceleration(std::string_view name) {
@@ -39,7 +54,7 @@ Deformer::Deformer(const ArapModel& model, LocalStep& local, DeformerOptions opt
       monitor_(options.tolerance) {
   const double d = boundingBoxDiagonal(model.rest.positions);
   diagonal_ = d > 0 ? d : 1.0;
-  monitor_.setRoundOff(std::max(1e-14, local.precision()));
+  monitor_.setPrecision(local.precision());
 }
 
 Deformer::~Deformer() = default;
@@ -76,6 +91,7 @@ void Deformer::setTargets(const Constraints& constraints) {
 void Deformer::changed() {
   fitValid_ = false;
   checkPending_ = false;
+  sinceChange_ = 0;
   anderson_->reset();
   monitor_.reset();
 }
@@ -139,6 +155,12 @@ IterationStats Deformer::iterate() {
   ensureFit(stats.localMs);  // R(x_k) and b, unless the last iteration already fitted them
   const double energyBefore = energy_;
   solvePlain(stats);
+  // Plain steps only while the pose settles after a change (see kPlainIterations).
+  if (sinceChange_ == 0) firstResidual_ = stats.residual;
+  ++sinceChange_;
+  const bool settling =
+      sinceChange_ < kPlainIterations ||
+      stats.residual > std::max(kSettledFraction * firstResidual_, kSettledResidual);
 
   // sr_arap's local step reads the neighbours' previous rotations, so it minimises no single
   // energy and the energy test below would not be a fair judge: there an accelerated iterate is
@@ -160,7 +182,8 @@ IterationStats Deformer::iterate() {
     bool have = false;
     {
       trace::Scope accelerating("acceleration", "solve");
-      have = anderson_->extrapolate(free_, image_, extrapolated_);
+      // The history is kept while settling, so extrapolation can start with it.
+      have = anderson_->extrapolate(free_, image_, extrapolated_) && !settling;
     }
     stats.accelMs = msSince(phase);
     if (have && extrapolated_.allFinite()) {

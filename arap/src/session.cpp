@@ -49,12 +49,47 @@ class Session::Takeover final : public LocalStep {
       return;
     } catch (const std::exception& e) {
       if (replacement_ || !factory_) throw;
+      polishing_.reset();  // a failure of the polishing step itself: the fallback replaces it
+      polish_.clear();
       replace(e.what());
     }
     current_->fit(current, out);
   }
+  /// The solve has reached the noise of a step coarser than double (see
+  /// ConvergenceMonitor::needsPrecision): the fallback's step (the CPU's, in double) finishes
+  /// it. Nothing failed, so the caller's step comes back at the next change (restorePrimary).
+  /// Returns whether the step changed.
+  bool polish(int iterations) {
+    if (polishing_ || polishTried_ || replacement_ || !factory_) return false;
+    polishTried_ = true;  // once per change, whatever comes of it
+    auto next = factory_(model_);
+    if (!next || next->precision() >= current_->precision()) return false;
+    polishing_ = std::move(next);
+    std::string kind = current_->name().substr(0, current_->name().find(' '));
+    for (char& c : kind) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    polish_ =
+        kind + " local step reached its round-off after " + std::to_string(iterations) +
+        " iterations; finished on " +
+        (polishing_->name().rfind("cpu", 0) == 0 ? std::string("the CPU") : polishing_->name()) +
+        " in double precision";
+    primary_ = current_;
+    current_ = polishing_.get();
+    switched_ = true;
+    return true;
+  }
+  /// Back to the caller's step after a polish (a new change: speed matters again).
+  void restorePrimary() {
+    polishTried_ = false;
+    if (!polishing_) return;
+    current_ = primary_;
+    polishing_.reset();
+    polish_.clear();
+    switched_ = true;
+  }
   /// Why the fallback took over; empty while it has not.
   const std::string& message() const { return message_; }
+  /// Set while a polish runs (see polish()); empty otherwise.
+  const std::string& polishMessage() const { return polish_; }
   /// True once after a takeover: the deformer is to be made again.
   bool takeSwitched() { return std::exchange(switched_, false); }
   bool switched() const { return switched_; }
@@ -85,6 +120,10 @@ class Session::Takeover final : public LocalStep {
   const ArapModel& model_;
   std::function<std::unique_ptr<LocalStep>(const ArapModel&)> factory_;
   std::unique_ptr<LocalStep> replacement_;  // null until the takeover
+  std::unique_ptr<LocalStep> polishing_;    // the double step of a polish in progress
+  LocalStep* primary_ = nullptr;            // the caller's step, during a polish
+  std::string polish_;
+  bool polishTried_ = false;  // since the last change
   LocalStep* current_;
   std::string message_;
   bool switched_ = false;
@@ -228,6 +267,7 @@ void Session::run() {
     snapshot_.system = deformer_->system();
     snapshot_.error = error;
     snapshot_.fallback = local_->message();
+    snapshot_.polish = local_->polishMessage();
     snapshot_.localStep = local_->name();
     published_.notify_all();
   };
@@ -313,6 +353,8 @@ void Session::run() {
       if (change.pose) deformer_->setPositions(*change.pose);
       if (change.resetPose || change.pose) changed = true;
       if (changed) {
+        local_->restorePrimary();
+        adoptFallback();
         iterations = 0;
         std::lock_guard lock(mutex_);
         history_.clear();
@@ -322,6 +364,7 @@ void Session::run() {
       if (canIterate) {
         const IterationStats stats = deformer_->iterate();
         ++iterations;
+        if (deformer_->monitor().needsPrecision()) local_->polish(iterations);
         adoptFallback();
         if (!std::isfinite(stats.residual) || !std::isfinite(stats.energy))
           error =

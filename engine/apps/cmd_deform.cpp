@@ -26,6 +26,7 @@ struct DeformArgs {
   std::string output;
   std::string report;
   std::string trace;
+  std::string multires = "auto";
 };
 
 bool writableMeshExtension(const std::filesystem::path& p) {
@@ -42,6 +43,8 @@ int runDeform(const DeformArgs& args) {
     return badInput("--tolerance must be a finite number ≥ 0");
   auto accel = arap::parseAcceleration(args.accel);
   if (!accel) return badInput("--accel must be none or anderson");
+  auto multires = arap::parseMultiresMode(args.multires);
+  if (!multires) return badInput("--multires must be auto, on or off");
 
   DeformOptions options;
   options.scenarioPath = args.scenario;
@@ -52,6 +55,7 @@ int runDeform(const DeformArgs& args) {
   options.accelWindow = args.accelWindow;
   options.backend = *backend;
   options.deviceName = args.device;
+  options.multires = *multires;
   auto result = deformScenario(options);
   if (!result) return badInput(result.error().message);
 
@@ -74,6 +78,7 @@ int runDeform(const DeformArgs& args) {
   }
   if (!args.report.empty()) outputs.push_back({args.report, reportJson(reportOf(*result))});
   if (auto w = arap::writeFilesAtomically(outputs); !w) return badInput(w.error().message);
+  for (const auto& note : result->notes) std::fprintf(stderr, "%s\n", note.c_str());
   std::fprintf(stderr, "%s: %zu vertices (%zu free), %zu iterations, energy %.9g, %s, %s\n",
                printable(result->scenario.name).c_str(), result->model->rest.vertexCount(),
                result->freeVertices, result->iterations.size(), result->energy,
@@ -101,6 +106,8 @@ void registerDeform(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--mesh-root", args->meshRoot, "folder the scenario's mesh path is relative to");
   cmd->add_option("-o,--output", args->output, "deformed mesh (.obj or .ply)");
   cmd->add_option("--report", args->report, "JSON report: timings and energy per iteration");
+  cmd->add_option("--multires", args->multires,
+                  "start from coarser meshes' solution: auto (from 30k vertices), on or off");
   addTraceOption(cmd, args->trace);
   cmd->callback([args, &runner] {
     runner.run = [args] {

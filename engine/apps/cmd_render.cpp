@@ -147,6 +147,7 @@ int runRender(const RenderArgs& args) {
     options.deviceName = args.device;
     auto result = deformScenario(options);
     if (!result) return badInput(result.error().message);
+    for (const auto& note : result->notes) std::fprintf(stderr, "%s\n", note.c_str());
     rest = result->model->rest;
     pose = std::move(result->deformed);
     flags = constraintFlags(result->scenario.constraints, rest.vertexCount());

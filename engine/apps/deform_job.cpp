@@ -130,6 +130,11 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
     }
     result.converged = last.converged;
     result.deformed = *last.positions;
+    if (!last.polish.empty()) {
+      // The GPU's float step reached its round-off and the CPU step finished in double.
+      result.backend = "cpu";
+      result.polish = last.polish;
+    }
     if (!last.fallback.empty()) {
       // The device failed mid-run and the CPU step finished the solve: so the result is the
       // CPU's, and the report says which step ended it.
@@ -140,13 +145,15 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
     result.deformed = model.rest.positions;
     result.scenario.constraints.applyTargets(model.rest.positions, result.deformed);
   }
-  // Said once the run has succeeded, so that a failure prints its error line alone.
-  if (!choice->reason.empty() && options.backend == Backend::Auto && options.progress)
-    std::fprintf(stderr, "backend: using the CPU local step (%s)\n", choice->reason.c_str());
-  if (options.progress && options.multires != arap::MultiresMode::Off)
-    std::fprintf(stderr, "multires: %s\n", result.multiresReason.c_str());
-  if (!result.fallback.empty() && options.progress)
-    std::fprintf(stderr, "backend: %s\n", result.fallback.c_str());
+  // Said by the caller once everything has succeeded, so that a failure prints its error line
+  // alone.
+  if (!choice->reason.empty() && options.backend == Backend::Auto)
+    result.notes.push_back("backend: using the CPU local step (" + choice->reason + ")");
+  if (!result.polish.empty()) result.notes.push_back("backend: " + result.polish);
+  // Only when the hierarchy was asked for or used: below auto's size there is nothing to say.
+  if (options.multires == arap::MultiresMode::On || !result.multires.empty())
+    result.notes.push_back("multires: " + result.multiresReason);
+  if (!result.fallback.empty()) result.notes.push_back("backend: " + result.fallback);
   // The reported energy is always computed in double on the CPU, whatever the backend.
   result.energy = result.backend == "cpu" && !result.iterations.empty()
                       ? result.iterations.back().energy

@@ -38,6 +38,12 @@ struct DeformResult {
   std::unique_ptr<arap::ArapModel> model;
   std::string backend;   // "cpu" or "gpu": the step that ended the solve
   std::string fallback;  // why the GPU step gave way to the CPU mid-run; empty when it did not
+  // Set when the GPU's float step reached its round-off before the tolerance and the CPU step
+  // finished the solve in double (arap::SessionSnapshot::polish); empty otherwise.
+  std::string polish;
+  // Lines for stderr about how the run went (the backend chosen, a fallback or polish, the
+  // multiresolution start), for the caller to print once it has succeeded.
+  std::vector<std::string> notes;
   std::string solver;
   double factorizeMs = 0;
   std::string ordering;

@@ -17,6 +17,7 @@ DeformReport reportOf(const DeformResult& r) {
   report.weightType = r.model->weightType;
   report.backend = r.backend;
   report.fallback = r.fallback;
+  report.polish = r.polish;
   report.solver = r.solver;
   report.factorizeMs = r.factorizeMs;
   report.ordering = r.ordering;
@@ -41,6 +42,7 @@ std::string reportJson(const DeformReport& r) {
                         {"weights", std::string(arap::toString(r.weightType))},
                         {"backend", r.backend},
                         {"backend_fallback", r.fallback},
+                        {"backend_polish", r.polish},
                         {"solver", r.solver},
                         {"factorize_ms", r.factorizeMs},
                         {"ordering", r.ordering},
@@ -59,9 +61,8 @@ std::string reportJson(const DeformReport& r) {
                       {"ms", l.ms},
                       {"setup_ms", l.setupMs},
                       {"converged", l.converged}});
-  doc["multires"] = {{"used", !r.multires.empty()},
-                     {"reason", r.multiresReason},
-                     {"levels", std::move(levels)}};
+  doc["multires"] = {
+      {"used", !r.multires.empty()}, {"reason", r.multiresReason}, {"levels", std::move(levels)}};
   for (const auto& it : r.iterations)
     doc["iterations"].push_back({{"energy", it.energy},
                                  {"ms", it.ms},

@@ -23,6 +23,7 @@ struct DeformReport {
   arap::WeightType weightType = arap::WeightType::Cotan;
   std::string backend;   // "cpu" or "gpu": the local step that ended the solve
   std::string fallback;  // why the GPU step gave way to the CPU mid-run; empty when it did not
+  std::string polish;    // set when the CPU step finished a float step's solve in double
   std::string solver;
   double factorizeMs = 0;
   std::string ordering;

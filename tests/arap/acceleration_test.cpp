@@ -1,9 +1,12 @@
 // Anderson acceleration and the stopping rule: the energy never rises, accelerated and plain
 // iterations converge to the same pose (and to the established libraries' results), and a run
 // that says it converged is as close to the solution as its tolerance claims.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <random>
+#include <utility>
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
@@ -217,11 +220,118 @@ TEST(StoppingRule, EstimatesTheDistanceFromTheContractionRate) {
   arap::ConvergenceMonitor stuck(1e-6);
   for (int j = 0; j < 100; ++j) EXPECT_FALSE(stuck.add(1e-7));
   arap::ConvergenceMonitor roundOff(1e-6);
-  for (int j = 0; j < 3; ++j) roundOff.add(1e-15);
+  for (int j = 0; j < 9; ++j) roundOff.add(1e-15);
+  EXPECT_FALSE(roundOff.converged());  // not before the tenth iteration
+  roundOff.add(1e-15);
   EXPECT_TRUE(roundOff.converged());
   // Tolerance 0 never stops.
   arap::ConvergenceMonitor never(0);
   for (int j = 0; j < 10; ++j) EXPECT_FALSE(never.add(0.0));
+}
+
+// After a change the first iterations decay fast (the pose was near the old solution) and say
+// nothing of the slow modes that follow: no verdict before a full span of history.
+TEST(StoppingRule, NeverStopsOnAShortHistory) {
+  arap::ConvergenceMonitor monitor(1e-8);
+  // Residuals that fall by 1e3 an iteration for three iterations, then at a rate of 0.999
+  // (1e-10 / (1 − 0.999) = 1e-7 from the solution): a rule that judged the rate over the
+  // first iterations stopped at the third; one over the last five stopped at the sixth.
+  double r = 1e-4;
+  for (int k = 0; k < 40; ++k) {
+    EXPECT_FALSE(monitor.add(r)) << "iteration " << k + 1;
+    r *= k < 2 ? 1e-3 : 0.999;
+  }
+  // After a reset the history starts again: a sequence that passes from its sixth iteration
+  // on converges at the tenth, the first with a rate from after the first five.
+  arap::ConvergenceMonitor loose(1.0);
+  for (int k = 0; k < 3; ++k) loose.add(1.0);
+  loose.reset();
+  int k = 0;
+  while (!loose.add(std::pow(0.5, k))) ++k;
+  EXPECT_EQ(k + 1, 10);
+}
+
+// A float step (precision 1.2e-7) reports when the residual reaches its noise without meeting
+// the tolerance, so that its owner can finish in double; a double step never does.
+TEST(StoppingRule, SaysWhenACoarseStepReachesItsRoundOff) {
+  arap::ConvergenceMonitor coarse(1e-8);
+  coarse.setPrecision(1.2e-7);
+  for (int k = 0; k < 6; ++k) {
+    coarse.add(1e-3 * std::pow(0.5, k));
+    EXPECT_FALSE(coarse.needsPrecision()) << k;
+  }
+  coarse.add(1e-6);  // within 10× the round-off
+  EXPECT_TRUE(coarse.needsPrecision());
+  // Stalled above that, at a rate ≥ 1, within 1000× the round-off.
+  arap::ConvergenceMonitor stalled(1e-8);
+  stalled.setPrecision(1.2e-7);
+  for (int k = 0; k < 8; ++k) stalled.add(5e-5);
+  EXPECT_TRUE(stalled.needsPrecision());
+  arap::ConvergenceMonitor exact(1e-8);
+  for (int k = 0; k < 8; ++k) exact.add(1e-15 * (k + 1));
+  EXPECT_FALSE(exact.needsPrecision());
+}
+
+// Meshes with negative cotangent weights, where the energy has more than one basin: a tube with
+// its rings' vertices jittered along and around the axis (obtuse triangles everywhere), the
+// same tube long and thin, and a tube with every other ring turned by half a side (long
+// isosceles triangles). The default (accelerated) run must end no higher than 1000 plain
+// iterations go, at a fixed point of the plain map.
+arap::Mesh jitteredTube(int segments, int sides, double amount, unsigned seed) {
+  arap::Mesh m = arap::makeTube(segments, sides);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-amount, amount);
+  const double step = 2.0 / segments, turn = 2.0 * std::numbers::pi / sides;
+  for (int r = 1; r < segments; ++r)
+    for (int k = 0; k < sides; ++k) {
+      auto p = m.positions.row(r * sides + k);
+      const double phi = std::atan2(p(2), p(1)) + u(rng) * turn, radius = 0.25;
+      p << p(0) + u(rng) * step, radius * std::cos(phi), radius * std::sin(phi);
+    }
+  return m;
+}
+
+arap::Mesh twistedTube(int segments, int sides) {
+  arap::Mesh m = arap::makeTube(segments, sides);
+  const double turn = std::numbers::pi / sides;
+  for (int r = 1; r < segments; r += 2)
+    for (int k = 0; k < sides; ++k) {
+      auto p = m.positions.row(r * sides + k);
+      const double phi = std::atan2(p(2), p(1)) + turn;
+      p << p(0), 0.25 * std::cos(phi), 0.25 * std::sin(phi);
+    }
+  return m;
+}
+
+TEST(Anderson, KeepsThePlainIterationsBasinWithNegativeWeights) {
+  const std::pair<const char*, arap::Mesh> meshes[] = {
+      {"jittered", jitteredTube(40, 16, 0.4, 3)},
+      {"jittered, thin", jitteredTube(80, 8, 0.45, 11)},
+      {"twisted", twistedTube(30, 10)},
+  };
+  for (const auto& [name, mesh] : meshes) {
+    auto scenario = arap::makeBendScenario(mesh, 0.1, 70.0);
+    for (auto energy : {EnergyType::Spokes, EnergyType::SpokesAndRims}) {
+      const auto model = arap::buildModel(mesh, WeightType::Cotan, energy);
+      const auto negative = std::count_if(model.edgeWeights.begin(), model.edgeWeights.end(),
+                                          [](double w) { return w < 0; });
+      ASSERT_GT(negative, 0) << name << ": the mesh was meant to have negative weights";
+      const Solved fast = solve(model, scenario.constraints, {});
+      ASSERT_TRUE(fast.converged) << name;
+      const Solved plain = solve(model, scenario.constraints,
+                                 {.acceleration = Acceleration::None, .tolerance = 0}, 1000);
+      const double fastEnergy = fast.stats.back().energy, plainEnergy = plain.stats.back().energy;
+      EXPECT_LE(fastEnergy, plainEnergy + 1e-6 * std::abs(plainEnergy))
+          << name << ", " << arap::toString(energy) << ": " << fast.stats.size()
+          << " accelerated iterations";
+      // A fixed point: one more plain step barely moves it.
+      auto local = arap::makeCpuLocalStep(model);
+      arap::Deformer check(model, *local, {.acceleration = Acceleration::None});
+      ASSERT_TRUE(check.setConstraints(scenario.constraints).ok());
+      check.setPositions(fast.positions);
+      EXPECT_LT(check.iterate().residual, 1e-8) << name << ", " << arap::toString(energy);
+    }
+  }
 }
 
 // Converged results equal CGAL's 1000-iteration results where the weights are non-negative,

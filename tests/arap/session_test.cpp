@@ -162,7 +162,8 @@ TEST(Session, StopsWhenConvergedAndResumesOnAChange) {
   session.setPose(*first.positions);
   const auto third = session.wait();
   EXPECT_TRUE(third.converged);
-  EXPECT_LE(third.iterations, 4);
+  // As soon as the stopping rule may judge at all (see convergence.hpp): no run stops sooner.
+  EXPECT_EQ(third.iterations, 10);
   EXPECT_LT(rmsOverDiagonal(*third.positions, *first.positions), 1e-8);
 }
 
@@ -330,6 +331,62 @@ TEST(Session, WithoutAFallbackAFailingStepStopsWithAnError) {
   EXPECT_NE(s.error.find("device lost"), std::string::npos) << s.error;
   EXPECT_EQ(s.fallback, "GPU local step failed (device lost); continuing on gpu (test device)");
   EXPECT_FALSE(s.converged);
+}
+
+// A step with a float step's noise: the CPU step's right-hand side with a relative error of
+// about 1e-7 on every entry, varying from fit to fit, and float's precision.
+class NoisyStep final : public arap::LocalStep {
+ public:
+  explicit NoisyStep(const arap::ArapModel& model) : inner_(arap::makeCpuLocalStep(model)) {}
+  std::string name() const override { return "gpu (noisy test device)"; }
+  double precision() const override { return std::numeric_limits<float>::epsilon(); }
+  void fit(const arap::Positions& current, const arap::FitRequest& out) override {
+    inner_->fit(current, out);
+    ++fits;
+    if (!out.rhs) return;
+    std::uint32_t state = 2654435761u * static_cast<std::uint32_t>(fits.load());
+    for (Eigen::Index k = 0; k < out.rhs->size(); ++k) {
+      state = state * 1664525u + 1013904223u;
+      const double unit = static_cast<double>(state >> 8) / 16777216.0 - 0.5;  // [−½, ½)
+      out.rhs->data()[k] *= 1 + 2e-7 * unit;
+    }
+  }
+  std::atomic<int> fits = 0;
+
+ private:
+  std::unique_ptr<arap::LocalStep> inner_;
+};
+
+// A float step cannot settle closer than its noise; the session finishes such a solve on the
+// CPU step in double, so the result is the CPU's to the tolerance, and it goes back to the
+// caller's step at the next change.
+TEST(Session, AFloatStepIsFinishedInDoubleOnTheCpu) {
+  Fixture f;
+  NoisyStep noisy(f.model);
+  arap::Session session(f.model, noisy);
+  session.setConstraints(f.bend.constraints);
+  const auto done = session.wait(120s);
+  ASSERT_TRUE(done.error.empty()) << done.error;
+  ASSERT_TRUE(done.converged);
+  EXPECT_NE(done.polish.find("GPU local step reached its round-off after"), std::string::npos)
+      << done.polish;
+  EXPECT_NE(done.polish.find("finished on the CPU in double precision"), std::string::npos);
+  EXPECT_TRUE(done.fallback.empty());
+  EXPECT_EQ(done.localStep, "cpu");
+  const arap::Positions exact = f.synchronous(f.bend.constraints, 100000, 1e-12);
+  EXPECT_LT(rmsOverDiagonal(*done.positions, exact), 3 * arap::kDefaultTolerance);
+
+  // The next change is the caller's step's again, and it is finished the same way.
+  const int fitsBefore = noisy.fits;
+  auto moved = f.bend.constraints;
+  moved.handles[0].transform.degrees = 60;
+  session.setConstraints(moved);
+  const auto second = session.wait(120s);
+  ASSERT_TRUE(second.converged);
+  EXPECT_GT(noisy.fits, fitsBefore + 3);
+  EXPECT_FALSE(second.polish.empty());
+  EXPECT_LT(rmsOverDiagonal(*second.positions, f.synchronous(moved, 100000, 1e-12)),
+            3 * arap::kDefaultTolerance);
 }
 
 }  // namespace

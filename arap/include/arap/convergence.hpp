@@ -8,10 +8,20 @@
 // small step does not mean a small error: the distance to the fixed point is about
 // r_k / (1 − ρ). The rule estimates ρ from the residuals of the last five iterations,
 // ρ = (r_k / r_{k−5})^{1/5}, and stops when r_k / (1 − ρ) ≤ tolerance on two consecutive
-// iterations (or r_k has reached round-off: 1e-14, or the local step's own precision when that is
-// coarser, 1.2e-7 for the GPU's float), never before the third iteration. It reads
-// the same for plain and accelerated iterations, so both stop at the same distance from the
-// solution.
+// iterations, or when r_k has reached double round-off (1e-14). Only iterations since the last
+// change of targets, constraints, pose or options count, and no run stops before its tenth: the
+// first iterations after a change decay fast (the pose was near the old solution) and a rate
+// judged on them is that of modes already gone, not of the slow (bending) ones that follow. A
+// rule that judged after three iterations stopped the editor three iterations after a drag,
+// 2e-2 of the diagonal from the result.
+// It reads the same for plain and accelerated iterations, so both stop at the same distance
+// from the solution.
+//
+// A local step in float (the GPU's) cannot bring r_k below its own noise, about its unit
+// round-off 1.2e-7, which lies far above what the tolerance asks for when ρ is near 1. The
+// monitor says so (needsPrecision()) once r_k is within kPrecisionMargin of that floor, or has
+// stopped falling near it, without the tolerance being met; the owner then finishes in double
+// (Session hands the solve to its CPU step), so every backend converges to the same pose.
 #include <array>
 #include <cstddef>
 
@@ -27,28 +37,41 @@ class ConvergenceMonitor {
   explicit ConvergenceMonitor(double tolerance = kDefaultTolerance) : tolerance_(tolerance) {}
 
   void setTolerance(double tolerance) { tolerance_ = tolerance; }
-  /// Residuals at or below this count as converged (round-off of the arithmetic; 1e-14 unless
-  /// raised, e.g. for a local step in float).
-  void setRoundOff(double roundOff) { roundOff_ = roundOff; }
+  /// The unit round-off of the local step's arithmetic (LocalStep::precision()): residuals near
+  /// it are noise. At double precision residuals at or below 1e-14 count as converged; a
+  /// coarser one makes needsPrecision() report when the solve reaches it.
+  void setPrecision(double precision) { precision_ = precision; }
   double tolerance() const { return tolerance_; }
   /// Starts over (the problem changed).
   void reset();
   /// Records one iteration's residual r_k; returns converged().
   bool add(double residual);
   bool converged() const { return converged_; }
+  /// The residual has reached the local step's noise (within kPrecisionMargin of
+  /// setPrecision()'s round-off, or stopped falling within kStallMargin of it) while the
+  /// tolerance is not met: only a step in higher precision can go on. Never true for a double
+  /// step.
+  bool needsPrecision() const { return needsPrecision_; }
   /// r_k / (1 − ρ) for the last iteration (infinite while ρ ≥ 1 or unknown).
   double errorEstimate() const { return estimate_; }
   int iterations() const { return count_; }
 
  private:
   static constexpr int kRateSpan = 5;
+  // No verdict before this many iterations since the last reset, so that the rate judged is
+  // that of iterations after the first kRateSpan (those after a change decay fast).
+  static constexpr int kMinIterations = 2 * kRateSpan;
+  static constexpr double kRoundOff = 1e-14;      // double's floor for r_k
+  static constexpr double kPrecisionMargin = 10;  // r_k ≤ 10 × a coarse step's round-off
+  static constexpr double kStallMargin = 1000;    // or ρ ≥ 1 with r_k ≤ 1000 × it
   double tolerance_;
-  double roundOff_ = 1e-14;
+  double precision_ = 2.220446049250313e-16;
   std::array<double, kRateSpan + 1> history_{};  // ring of the last residuals
   int count_ = 0;
   int passed_ = 0;  // consecutive iterations under the tolerance
   double estimate_ = 0;
   bool converged_ = false;
+  bool needsPrecision_ = false;
 };
 
 }  // namespace arap

@@ -113,6 +113,8 @@ class Deformer {
   bool checkPending_ = false;
   double pendingResidual_ = 0;
   FreeVectors pendingImage_;  // the plain image to fall back to
+  int sinceChange_ = 0;       // iterations since the last change
+  double firstResidual_ = 0;  // the residual of the first of them
   ConvergenceMonitor monitor_;
 };
 

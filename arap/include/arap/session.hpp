@@ -14,7 +14,9 @@
 // A local step that throws (a GPU device lost mid-run) is replaced once by the one
 // SessionOptions::fallbackLocalStep makes (the CPU step by default): the fit that failed is
 // done again by the replacement, so the pose, constraints and targets stay as they were, and
-// the solve goes on from there. SessionSnapshot::fallback says so from then on.
+// the solve goes on from there. SessionSnapshot::fallback says so from then on. The same
+// step finishes a solve that a float step (the GPU's) has brought to its round-off before the
+// tolerance (SessionSnapshot::polish), until the next change.
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -61,6 +63,12 @@ struct SessionSnapshot {
   /// Set once the local step failed and the fallback took over: "GPU local step failed
   /// (<what>); continuing on the CPU". Empty before; never changes after.
   std::string fallback;
+  /// Set while the solve since the last change is being finished in double on the fallback's
+  /// step because the caller's (float) step reached its round-off before the tolerance (see
+  /// ConvergenceMonitor::needsPrecision): "GPU local step reached its round-off after N
+  /// iterations; finished on the CPU in double precision". The caller's step takes over again
+  /// at the next change.
+  std::string polish;
   std::string localStep;  // LocalStep::name() of the step in use
 };
 
