@@ -378,7 +378,8 @@ TEST(System, LargeMeshIsFactoredInHalvesByDefault) {
   ASSERT_TRUE(system.ok()) << system.error().message;
   if ((*system)->solverName() == "eigen-simplicial-ldlt") GTEST_SKIP() << "no CHOLMOD";
   EXPECT_EQ((*system)->orderingName(), "halves+amd");
-  EXPECT_EQ((*system)->solverName(), "cholmod-simplicial-halves");  // 20k free per half
+  // 20k free per half: supernodal from SolverOptions::leafSupernodalFrom (10k).
+  EXPECT_EQ((*system)->solverName(), "cholmod-supernodal-halves");
   EXPECT_LT(differenceFromEigen(model, mask, **system), 1e-10);
 }
 
