@@ -37,7 +37,11 @@ arap::Mesh makeSheet(int n) {
   return m;
 }
 
-TEST(ConvergeReplay, SavedMeshIsWhatDeformGivesForTheSavedScenario) {
+// With the CPU step, and with the GPU step (lavapipe here), whose float round-off the solve
+// reaches before the tolerance: there the CPU step finishes it in double.
+class ConvergeReplay : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ConvergeReplay, SavedMeshIsWhatDeformGivesForTheSavedScenario) {
   test::TempDir dir;
   const int w = 1280, h = 800, n = 21;
   const arap::Mesh sheet = makeSheet(n);
@@ -82,8 +86,8 @@ TEST(ConvergeReplay, SavedMeshIsWhatDeformGivesForTheSavedScenario) {
   s.quit();
   test::writeText(dir / "script.json", s.json(w, h));
 
-  auto r = runEditor("'" + (dir / "sheet.obj").string() + "' --replay '" +
-                     (dir / "script.json").string() + "'");
+  auto r = runEditor("'" + (dir / "sheet.obj").string() + "' --backend " + GetParam() +
+                     " --replay '" + (dir / "script.json").string() + "'");
   if (r.err == "no xvfb-run") GTEST_SKIP() << "no DISPLAY and no xvfb-run";
   ASSERT_EQ(r.status, 0) << r.err;
 
@@ -109,5 +113,7 @@ TEST(ConvergeReplay, SavedMeshIsWhatDeformGivesForTheSavedScenario) {
   EXPECT_LT((edited->positions - ref->positions).cwiseAbs().maxCoeff(), 1e-5 * diag);
   EXPECT_GT((edited->positions - sheet.positions).cwiseAbs().maxCoeff(), 0.05);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, ConvergeReplay, ::testing::Values("cpu", "gpu"));
 
 }  // namespace
