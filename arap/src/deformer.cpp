@@ -238,7 +238,7 @@ std::vector<IterationStats> Deformer::run(
     const std::function<void(int, const IterationStats&)>& progress) {
   if (tolerance) monitor_.setTolerance(*tolerance);
   std::vector<IterationStats> out;
-  for (int k = 0; k < maxIterations && !monitor_.converged(); ++k) {
+  for (int k = 0; k < maxIterations && !monitor_.converged() && !monitor_.needsPrecision(); ++k) {
     out.push_back(iterate());
     if (progress) progress(k + 1, out.back());
   }

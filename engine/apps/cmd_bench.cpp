@@ -66,6 +66,18 @@ ConvergeRun converge(const arap::ArapModel& model, arap::LocalStep& step,
   run.iterations = deformer.run(limit);
   run.converged = deformer.converged();
   run.positions = deformer.positions();
+  if (deformer.monitor().needsPrecision()) {
+    // The GPU's float step reached its round-off: the CPU step finishes in double, as the
+    // solving session does for `arap deform` (see arap/convergence.hpp).
+    auto cpu = arap::makeCpuLocalStep(model);
+    arap::Deformer polish(model, *cpu, options);
+    polish.setSystem(system, constraints);
+    polish.setPositions(run.positions);
+    const int left = limit - static_cast<int>(run.iterations.size());
+    for (const auto& stats : polish.run(left)) run.iterations.push_back(stats);
+    run.converged = polish.converged();
+    run.positions = polish.positions();
+  }
   return run;
 }
 

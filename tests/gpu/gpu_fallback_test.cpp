@@ -2,6 +2,7 @@
 // as on a lost device, the solving session goes on with the CPU step and says so once, and
 // `arap deform --backend gpu` ends with the CPU's result.
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -131,6 +132,46 @@ TEST_F(GpuFallback, DeformWithTheHookEndsOnTheCpu) {
   auto b = arap::readMesh(dir / "cpu.obj");
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_LT(rmsOverDiagonal(a->positions, b->positions), 2 * arap::kDefaultTolerance);
+}
+
+// A GPU step that reaches its float round-off before the tolerance hands the solve to the CPU
+// step (no error): `--backend gpu` and `--backend cpu` end at the same pose, for spokes and for
+// sr_arap, and `arap bench --backend gpu` converges too.
+TEST_F(GpuFallback, GpuRunsAreFinishedInDoubleAndMatchTheCpu) {
+  if (std::string(ARAP_CLI).empty()) GTEST_SKIP() << "the arap tool is not built";
+  test::TempDir dir;
+  ASSERT_TRUE(arap::writeMesh(dir / "tube.obj", mesh).ok());
+  const auto q = [](const std::filesystem::path& p) { return "'" + p.string() + "'"; };
+  for (auto energy : {arap::EnergyType::Spokes, arap::EnergyType::SrArap}) {
+    arap::Scenario s = bend;
+    s.mesh = "tube.obj";
+    s.energy = energy;
+    const std::string name = std::string(arap::toString(energy));
+    test::writeText(dir / (name + ".json"), arap::toJson(s));
+    const std::string common = "deform " + q(dir / (name + ".json")) + " ";
+    auto cpu = test::runCli(common + "--backend cpu -o " + q(dir / (name + "_cpu.obj")));
+    ASSERT_EQ(cpu.status, 0) << cpu.err;
+    auto gpu = test::runCli(common + "--backend gpu -o " + q(dir / (name + "_gpu.obj")) +
+                            " --report " + q(dir / (name + ".report.json")));
+    ASSERT_EQ(gpu.status, 0) << gpu.err;
+    auto report = nlohmann::json::parse(test::readText(dir / (name + ".report.json")));
+    EXPECT_EQ(report["converged"], true) << name;
+    EXPECT_EQ(report["backend_fallback"], "") << name;
+    EXPECT_NE(report["backend_polish"].get<std::string>().find("finished on the CPU"),
+              std::string::npos)
+        << name << ": " << report["backend_polish"];
+    auto a = arap::readMesh(dir / (name + "_gpu.obj"));
+    auto b = arap::readMesh(dir / (name + "_cpu.obj"));
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_LT(rmsOverDiagonal(a->positions, b->positions), 1e-6) << name;
+  }
+  auto bench =
+      test::runCli("bench " + q(dir / "tube.obj") +
+                   " --backend gpu --iterations 2 --factorizations 1 -o " + q(dir / "bench.json"));
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  auto figures = nlohmann::json::parse(test::readText(dir / "bench.json"));
+  EXPECT_EQ(figures[0]["converge"]["anderson"]["converged"], true);
+  EXPECT_EQ(figures[0]["converge"]["none"]["converged"], true);
 }
 
 }  // namespace

@@ -66,7 +66,8 @@ Deformed deformScenario(const std::string& name, int iterations) {
   EXPECT_TRUE(mesh.ok());
   const arap::ArapModel model = arap::buildModel(*mesh, scenario->weights, scenario->energy);
   auto local = arap::makeCpuLocalStep(model);
-  arap::Deformer deformer(model, *local);
+  // Plain iterations: the picture is of a fixed number of them, whatever the acceleration does.
+  arap::Deformer deformer(model, *local, {.acceleration = arap::Acceleration::None});
   EXPECT_TRUE(deformer.setConstraints(scenario->constraints).ok());
   deformer.run(iterations, 0);
   Deformed d{*mesh, deformer.positions(), std::vector<VertexFlag>(mesh->vertexCount())};

@@ -62,8 +62,10 @@ class Deformer {
 
   /// Runs one local/global iteration (accelerated when the options say so).
   IterationStats iterate();
-  /// Iterates until converged (under options().tolerance, or `tolerance` when given) or
-  /// `maxIterations` have run. `progress` is called after each iteration.
+  /// Iterates until converged (under options().tolerance, or `tolerance` when given), until the
+  /// local step's precision is exhausted (monitor().needsPrecision(): a float step can go no
+  /// closer; finish with a double one, as Session does), or until `maxIterations` have run.
+  /// `progress` is called after each iteration.
   std::vector<IterationStats> run(
       int maxIterations, std::optional<double> tolerance = std::nullopt,
       const std::function<void(int, const IterationStats&)>& progress = {});
