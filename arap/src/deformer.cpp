@@ -1,4 +1,5 @@
 #include "arap/deformer.hpp"
+#include "stopwatch.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -12,11 +13,8 @@ namespace arap {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
+using detail::Clock;
+using detail::msSince;
 
 // The first iterations after a change move the pose far (igea's bend: 9e-2 of the diagonal in
 // the first, 1e-3 by the ninth) while the rotations turn, and the local/global map is far from

@@ -2,6 +2,7 @@
 // a multi-source Dijkstra over each finer level's edges gives every vertex its parent, and the
 // coarse solves run coarsest first, each carried up by the parents' rotations.
 #include "arap/multires.hpp"
+#include "stopwatch.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -18,11 +19,8 @@ namespace arap {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
+using detail::Clock;
+using detail::msSince;
 
 // The simplifier's error bound, relative to the mesh's extent. It is not what stops it: the
 // target triangle count is. meshoptimizer collapses the cheapest edges first, so a loose bound

@@ -31,6 +31,22 @@ struct Session::Pending {
   bool any() const { return constraints || pose || resetPose || options; }
 };
 
+namespace {
+
+// "gpu (device)" → "GPU": how the takeover's messages name a step.
+std::string kindOf(const LocalStep& step) {
+  std::string kind = step.name().substr(0, step.name().find(' '));
+  for (char& c : kind) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return kind;
+}
+
+// Where a solve goes on: "the CPU" for the CPU step, else the step's name.
+std::string whereOf(const LocalStep& step) {
+  return step.name().rfind("cpu", 0) == 0 ? std::string("the CPU") : step.name();
+}
+
+}  // namespace
+
 // The local step the deformer sees: the caller's until a fit throws, then the fallback's, which
 // does the failed fit again so that the iteration in progress completes as if nothing happened.
 class Session::Takeover final : public LocalStep {
@@ -65,13 +81,9 @@ class Session::Takeover final : public LocalStep {
     auto next = factory_(model_);
     if (!next || next->precision() >= current_->precision()) return false;
     polishing_ = std::move(next);
-    std::string kind = current_->name().substr(0, current_->name().find(' '));
-    for (char& c : kind) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    polish_ =
-        kind + " local step reached its round-off after " + std::to_string(iterations) +
-        " iterations; finished on " +
-        (polishing_->name().rfind("cpu", 0) == 0 ? std::string("the CPU") : polishing_->name()) +
-        " in double precision";
+    polish_ = kindOf(*current_) + " local step reached its round-off after " +
+              std::to_string(iterations) + " iterations; finished on " + whereOf(*polishing_) +
+              " in double precision";
     primary_ = current_;
     current_ = polishing_.get();
     switched_ = true;
@@ -96,9 +108,7 @@ class Session::Takeover final : public LocalStep {
 
  private:
   void replace(const std::string& what) {
-    // "gpu (device)" → "GPU local step failed (...)".
-    std::string kind = current_->name().substr(0, current_->name().find(' '));
-    for (char& c : kind) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    const std::string kind = kindOf(*current_);
     std::unique_ptr<LocalStep> next;
     try {
       next = factory_(model_);
@@ -109,9 +119,7 @@ class Session::Takeover final : public LocalStep {
     if (!next)
       throw std::runtime_error(kind + " local step failed (" + what +
                                "), and there is no fallback");
-    const bool cpu = next->name().rfind("cpu", 0) == 0;
-    message_ = kind + " local step failed (" + what + "); continuing on " +
-               (cpu ? std::string("the CPU") : next->name());
+    message_ = kind + " local step failed (" + what + "); continuing on " + whereOf(*next);
     replacement_ = std::move(next);
     current_ = replacement_.get();
     switched_ = true;

@@ -6,6 +6,7 @@
 // once, see computeOrdering) and cholmod_solve2 reuses its workspaces, so a solve allocates
 // nothing.
 #include "arap/system.hpp"
+#include "stopwatch.hpp"
 
 #include <algorithm>
 #include <array>
@@ -41,10 +42,8 @@ constexpr std::size_t kSimplicialBelow = 40000;
 // Free vertices from which a solve runs in two lanes (see CholmodSystem::solve).
 constexpr std::size_t kSplitSolveFrom = 40000;
 
-double msSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
+using detail::Clock;
+using detail::msSince;
 
 // Bins (row, col) entries of an n × n matrix on a grid for System::matrixPattern(), through a
 // table of each index's cell (a factor has millions of entries: two divisions each showed).

@@ -135,14 +135,22 @@ TEST(EditPanels, LassoInASmallWindowSelects) {
   }
 }
 
-TEST(EditPanels, ADroppedScenarioOpensAndCtrlSSavesIt) {
-  test::TempDir dir;
-  const arap::Mesh small = arap::makeTube(16, 8);
+// A small tube as small.obj and its bend scenario as small.json in `dir`; the scenario names an
+// iteration count, which a save must leave out.
+void writeSmallScenario(const std::filesystem::path& dir, arap::Mesh& small, arap::Scenario& bend) {
+  small = arap::makeTube(16, 8);
   ASSERT_TRUE(arap::writeMesh(dir / "small.obj", small));
-  arap::Scenario bend = arap::makeBendScenario(small);
+  bend = arap::makeBendScenario(small);
   bend.mesh = "small.obj";
   test::writeText(dir / "small.json", arap::toJson(bend));
   ASSERT_NE(test::readText(dir / "small.json").find("\"iterations\""), std::string::npos);
+}
+
+TEST(EditPanels, ADroppedScenarioOpensAndCtrlSSavesIt) {
+  test::TempDir dir;
+  arap::Mesh small;
+  arap::Scenario bend;
+  ASSERT_NO_FATAL_FAILURE(writeSmallScenario(dir.path(), small, bend));
   ScriptBuilder s;
   s.file("drop", dir / "missing.obj");  // an error on the status line; the editor goes on
   ++s.frame;
@@ -172,12 +180,9 @@ TEST(EditPanels, ADroppedScenarioOpensAndCtrlSSavesIt) {
 // A scenario named on the command line is where Ctrl+S writes, not ./edited.json.
 TEST(EditPanels, CtrlSSavesTheScenarioOpenedOnTheCommandLine) {
   test::TempDir dir;
-  const arap::Mesh small = arap::makeTube(16, 8);
-  ASSERT_TRUE(arap::writeMesh(dir / "small.obj", small));
-  arap::Scenario bend = arap::makeBendScenario(small);
-  bend.mesh = "small.obj";
-  test::writeText(dir / "small.json", arap::toJson(bend));
-  ASSERT_NE(test::readText(dir / "small.json").find("\"iterations\""), std::string::npos);
+  arap::Mesh small;
+  arap::Scenario bend;
+  ASSERT_NO_FATAL_FAILURE(writeSmallScenario(dir.path(), small, bend));
   const bool editedBefore = std::filesystem::exists("edited.json");
   ScriptBuilder s;
   s.frame += 2;
