@@ -12,7 +12,8 @@ namespace arap {
 using Positions = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 /// #F by 3 vertex indices (counter-clockwise seen from outside), row-major.
 using Triangles = Eigen::Matrix<std::uint32_t, Eigen::Dynamic, 3, Eigen::RowMajor>;
-/// #T by 4 vertex indices, positively oriented: (p1 − p0) · ((p2 − p0) × (p3 − p0)) > 0.
+/// #T by 4 vertex indices, in the file's order. Positively oriented means
+/// (p1 − p0) · ((p2 − p0) × (p3 − p0)) > 0; `arap check` counts the others as inverted.
 using Tetrahedra = Eigen::Matrix<std::uint32_t, Eigen::Dynamic, 4, Eigen::RowMajor>;
 
 struct Mesh {
