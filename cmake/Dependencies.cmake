@@ -7,7 +7,7 @@ find_package(CLI11 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(assimp REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
-# The simplifier behind the multiresolution solve (arap/src/multires.cpp); Debian ships its
+# The simplifier behind the multiresolution solve (arap/src/core/multires.cpp); Debian ships its
 # CMake config (meshoptimizer::meshoptimizer).
 find_package(meshoptimizer REQUIRED)
 

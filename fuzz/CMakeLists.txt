@@ -6,7 +6,7 @@
 # fuzz/run.sh runs them. See the README's "Fuzzing" section.
 
 add_library(arap_fuzz_targets STATIC targets.cpp)
-target_link_libraries(arap_fuzz_targets PUBLIC arap_core PRIVATE arap_warnings)
+target_link_libraries(arap_fuzz_targets PUBLIC arap_io PRIVATE arap_warnings)
 # The script parser lives with the editor, but needs nothing of it but JSON: it is compiled here
 # on its own, so that builds without Vulkan fuzz and replay it too.
 set(ARAP_SCRIPT_SOURCE ${PROJECT_SOURCE_DIR}/engine/ui/script.cpp)
@@ -40,7 +40,7 @@ endif()
 
 if(ARAP_FUZZ)
   add_executable(fuzz_make_seeds make_seeds.cpp)
-  target_link_libraries(fuzz_make_seeds PRIVATE arap_core arap_warnings)
+  target_link_libraries(fuzz_make_seeds PRIVATE arap_io arap_warnings)
   add_custom_target(fuzz_all DEPENDS fuzz_make_seeds)
   foreach(target ${ARAP_FUZZ_TARGETS})
     add_executable(fuzz_${target} fuzz_target.cpp)

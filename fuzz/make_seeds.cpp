@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "arap/mesh_io.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 
 namespace {

@@ -3,7 +3,7 @@
 # No link-time optimization: it gains nothing on three files and slows the link of the libraries.
 set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 pybind11_add_module(_arap MODULE src/module.cpp src/solver.cpp src/render.cpp)
-target_link_libraries(_arap PRIVATE arap_apps arap_render arap_core arap_warnings)
+target_link_libraries(_arap PRIVATE arap_apps arap_render arap_io arap_warnings)
 set(arap_package_dir ${CMAKE_CURRENT_BINARY_DIR}/arap)
 set_target_properties(_arap PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${arap_package_dir})
 foreach(file __init__.py __init__.pyi batch.py batch.pyi py.typed)

@@ -5,7 +5,7 @@ set(ARAP_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared CACHE PATH "Folder with mesh
 
 file(GLOB ARAP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/arap/*.cpp)
 add_executable(arap_tests ${ARAP_TEST_SOURCES})
-target_link_libraries(arap_tests PRIVATE arap_core arap_warnings GTest::gtest_main GTest::gmock)
+target_link_libraries(arap_tests PRIVATE arap_io arap_warnings GTest::gtest_main GTest::gmock)
 target_compile_definitions(arap_tests PRIVATE
   ARAP_SHARED_DIR="${ARAP_SHARED_DIR}"
   ARAP_CLI="$<TARGET_FILE:arap>")

@@ -30,6 +30,7 @@
 #include "arap/file_io.hpp"
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/system.hpp"
 #include "cgal_deformation.hpp"

@@ -21,6 +21,7 @@
 #include "arap/deformer.hpp"
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "engine/gpu/context.hpp"
 #include "engine/gpu/gpu_local_step.hpp"

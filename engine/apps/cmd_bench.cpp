@@ -11,6 +11,7 @@
 #include "arap/deformer.hpp"
 #include "arap/mesh_io.hpp"
 #include "arap/multires.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/system.hpp"
 #include "commands.hpp"

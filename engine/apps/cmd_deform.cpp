@@ -72,7 +72,8 @@ int runDeform(const DeformArgs& args) {
   // The mesh and the report are written together or not at all.
   std::vector<arap::OutputFile> outputs;
   if (!args.output.empty()) {
-    auto text = arap::formatMesh(args.output, {result->deformed, result->model->rest.triangles});
+    auto text = arap::formatMesh(args.output, {result->deformed, result->model->rest.triangles,
+                                                   result->model->rest.tetrahedra});
     if (!text) return badInput(text.error().message);
     outputs.push_back({args.output, std::move(*text)});
   }

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "arap/mesh_io.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "commands.hpp"
 

@@ -6,7 +6,7 @@
 #include <stb_image.h>
 #include <stb_image_write.h>
 
-#include "arap/mesh_io.hpp"
+#include "arap/file_io.hpp"
 
 namespace engine::render {
 

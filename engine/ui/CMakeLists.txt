@@ -18,7 +18,7 @@ add_library(arap_ui_core STATIC
   tools.cpp)
 target_include_directories(arap_ui_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(arap_ui_core
-  PUBLIC arap_core arap_camera glm::glm nlohmann_json::nlohmann_json
+  PUBLIC arap_io arap_camera glm::glm nlohmann_json::nlohmann_json
   PRIVATE arap_warnings)
 target_compile_definitions(arap_ui_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
 

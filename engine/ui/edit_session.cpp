@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arap/mesh_io.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "engine/ui/distortion.hpp"
 
@@ -159,7 +160,7 @@ void EditSession::resetConstraints() {
 }
 
 arap::Result<void> EditSession::saveMesh(const fs::path& path) const {
-  return arap::writeMesh(path, arap::Mesh{solver_->positions(), model_->rest.triangles});
+  return arap::writeMesh(path, arap::Mesh{solver_->positions(), model_->rest.triangles, model_->rest.tetrahedra});
 }
 
 arap::Result<void> EditSession::saveScenario(const fs::path& path, bool markSaved) {

@@ -15,6 +15,7 @@
 #include "arap/deformer.hpp"
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 

@@ -12,6 +12,7 @@
 
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 

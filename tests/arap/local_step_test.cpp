@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 
 namespace {

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../arap/src/parallel.hpp"
+#include "../../arap/src/core/parallel.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// The partitioned factorization (arap/src/system.cpp, PartitionedSystem): a tree of plane cuts
+// The partitioned factorization (arap/src/core/system.cpp, PartitionedSystem): a tree of plane cuts
 // whose leaves are factored on the pool and joined through their separators' Schur
 // complements. Every partition count must solve as Eigen's LDLᵀ and as the whole factor do, the
 // count must follow the thread budget, and solving twice must give the same bits.
@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/system.hpp"
 

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "arap/local_step.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/session.hpp"
 

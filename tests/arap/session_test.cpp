@@ -19,6 +19,7 @@
 
 #include "arap/local_step.hpp"
 #include "arap/lost_device_step.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 
 namespace {

@@ -1,5 +1,5 @@
 // The library sets what CHOLMOD's factorizations want of OpenMP and OpenBLAS only around its
-// own calls (arap/src/thread_settings.hpp): a program that links it keeps its own settings.
+// own calls (arap/src/core/thread_settings.hpp): a program that links it keeps its own settings.
 #include <cmath>
 #include <random>
 #include <thread>
@@ -9,6 +9,7 @@
 
 #include <dlfcn.h>
 
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/system.hpp"
 

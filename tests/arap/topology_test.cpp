@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 
 namespace {

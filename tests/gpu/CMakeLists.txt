@@ -2,7 +2,7 @@
 # and skip when there is none.
 file(GLOB ARAP_GPU_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(gpu_tests ${ARAP_GPU_TEST_SOURCES})
-target_link_libraries(gpu_tests PRIVATE arap_gpu arap_core arap_warnings GTest::gtest_main)
+target_link_libraries(gpu_tests PRIVATE arap_gpu arap_io arap_warnings GTest::gtest_main)
 target_include_directories(gpu_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 # test_support.hpp names the CLI; these tests do not run it.
 if(TARGET arap)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "engine/ui/edit_state.hpp"
 #include "engine/ui/keys.hpp"

@@ -1,6 +1,7 @@
 // Camera control: zoom about a focus, orbit about a pivot, and depth planes that follow.
 #include <gtest/gtest.h>
 
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "engine/render/camera.hpp"
 #include "engine/ui/camera_control.hpp"

@@ -7,6 +7,7 @@
 
 #include "arap/local_step.hpp"
 #include "arap/model.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "engine/ui/distortion.hpp"
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arap/mesh_io.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 #include "engine/render/camera.hpp"
@@ -198,7 +199,9 @@ TEST(EditPanels, CtrlSSavesTheScenarioOpenedOnTheCommandLine) {
   auto again = arap::loadScenario(dir / "small.json");
   ASSERT_TRUE(again) << again.error().message;
   EXPECT_EQ(again->constraints.fixed, bend.constraints.fixed);
-  if (!editedBefore) EXPECT_FALSE(std::filesystem::exists("edited.json"));
+  if (!editedBefore) {
+    EXPECT_FALSE(std::filesystem::exists("edited.json"));
+  }
 }
 
 // `--backend auto` follows the command-line tools' policy (engine/gpu/backend_policy.hpp): the

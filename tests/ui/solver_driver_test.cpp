@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "arap/lost_device_step.hpp"
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "engine/ui/solver_driver.hpp"
 

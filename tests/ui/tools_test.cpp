@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "engine/ui/edit_state.hpp"
 #include "engine/ui/selection.hpp"

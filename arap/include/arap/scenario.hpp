@@ -35,17 +35,3 @@ Result<std::filesystem::path> resolveMeshPath(const Scenario& scenario,
                                               const std::filesystem::path& meshRoot);
 
 }  // namespace arap
-
-namespace arap {
-
-/// The "bend" rule of the shared scenarios: with a the longest bounding-box axis and b the
-/// second, fix the vertices with x_a ≤ min_a + fraction·extent_a; the handle is those with
-/// x_a ≥ max_a − fraction·extent_a, moved 25 % of extent_a along +b and turned `degrees` about
-/// e_a × e_b through its centroid.
-Scenario makeBendScenario(const Mesh& mesh, double fraction = 0.1, double degrees = 40.0);
-
-/// The project's own default mesh: a capped tube along x (length 2, radius 0.25), made here
-/// so that the tools work without any downloaded data.
-Mesh makeTube(int segments = 64, int sides = 24);
-
-}  // namespace arap

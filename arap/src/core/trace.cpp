@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "arap/mesh_io.hpp"
+#include "arap/file_io.hpp"
 
 namespace arap::trace {
 

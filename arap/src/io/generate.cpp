@@ -5,7 +5,8 @@
 
 #include <Eigen/Geometry>
 
-#include "arap/scenario.hpp"
+#include "arap/generate.hpp"
+#include "arap/generate.hpp"
 
 namespace arap {
 
