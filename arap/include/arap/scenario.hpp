@@ -17,6 +17,9 @@ struct Scenario {
   EnergyType energy = EnergyType::Spokes;
   WeightType weights = WeightType::Cotan;
   double srAlpha = kDefaultSrAlpha;  // sr_arap's smoothing weight α (`sr_alpha`)
+  // 2 or 3 as the file says; 0 when it says nothing: 2 for a planar surface, else 3 (see
+  // resolveDimension, which needs the mesh).
+  int dimension = 0;
   Constraints constraints;
   int iterations = 100;
 };
@@ -27,6 +30,13 @@ struct Scenario {
 Result<Scenario> parseScenario(std::string_view json, const std::string& source);
 Result<Scenario> loadScenario(const std::filesystem::path& path);
 std::string toJson(const Scenario& scenario);
+
+/// The model's dimension for this scenario on `mesh`: the file's, or 2 for a planar surface and
+/// 3 otherwise. Fails when the file asks for 2 on a volume or a mesh that is not planar, when a
+/// planar scenario's handle moves out of the plane (a translation with z ≠ 0, a rotation not
+/// about z), or when the energy is not defined on the mesh (spokes_and_rims or sr_arap on a
+/// tetrahedral mesh).
+Result<int> resolveDimension(const Scenario& scenario, const Mesh& mesh);
 
 /// Resolves the scenario's mesh path against, in order: meshRoot (when not empty), the
 /// scenario's folder, that folder's parent. Fails naming every place tried.

@@ -17,6 +17,7 @@ std::optional<EnergyType> parseEnergyType(std::string_view name) {
   if (name == "spokes") return EnergyType::Spokes;
   if (name == "spokes_and_rims") return EnergyType::SpokesAndRims;
   if (name == "sr_arap") return EnergyType::SrArap;
+  if (name == "elements") return EnergyType::Elements;
   return std::nullopt;
 }
 
@@ -40,6 +41,8 @@ std::string_view toString(EnergyType type) {
       return "spokes_and_rims";
     case EnergyType::SrArap:
       return "sr_arap";
+    case EnergyType::Elements:
+      return "elements";
   }
   return "?";
 }
@@ -55,6 +58,24 @@ void halfCotangents(const Positions& p, const Triangles& t, std::vector<double>&
       // A zero-area face has no meaningful angle: it contributes nothing rather than ±inf.
       out[3 * f + k] = sine > 0 ? 0.5 * u.dot(v) / sine : 0.0;
     }
+}
+
+bool isPlanar(const Mesh& mesh) {
+  if (mesh.isVolume() || mesh.positions.rows() == 0) return false;
+  const double z = mesh.positions(0, 2);
+  return (mesh.positions.col(2).array() == z).all();
+}
+
+std::string checkModelOptions(const Mesh& rest, EnergyType energy, int dimension) {
+  if (dimension != 2 && dimension != 3)
+    return "dimension " + std::to_string(dimension) + " (2 or 3)";
+  if (rest.isVolume() && (energy == EnergyType::SpokesAndRims || energy == EnergyType::SrArap))
+    return std::string(toString(energy)) +
+           " is not defined on a tetrahedral mesh (spokes or elements)";
+  if (dimension == 2 && rest.isVolume()) return "dimension 2 on a tetrahedral mesh";
+  if (dimension == 2 && !isPlanar(rest))
+    return "dimension 2 on a mesh that is not planar (its vertices' z differ)";
+  return {};
 }
 
 namespace {
@@ -76,8 +97,10 @@ std::vector<double> rotationSmoothing(const Mesh& rest, const Topology& topo, do
 
 }  // namespace
 
-ArapModel buildModel(Mesh rest, WeightType weights, EnergyType energy, double srAlpha) {
+ArapModel buildModel(Mesh rest, WeightType weights, EnergyType energy, double srAlpha,
+                     int dimension) {
   ArapModel model;
+  model.dimension = dimension;
   model.topology = buildTopology(rest.vertexCount(), rest.triangles);
   model.weightType = weights;
   model.energyType = energy;
