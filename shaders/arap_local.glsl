@@ -17,6 +17,9 @@ layout(constant_id = 1) const bool kSmoothing = false;
 // runs both sides of a branch for a SIMD row, masked, so an inline fallback would cost every
 // vertex a Jacobi sweep; listed, it costs only the vertices that need it.
 layout(constant_id = 2) const bool kFallback = false;
+// Planar meshes (ArapModel::dimension 2): rotations about z, fitted in closed form to the xy
+// block of the covariance, so there is neither a Newton pass nor a fallback list.
+layout(constant_id = 3) const bool kPlanar = false;
 
 layout(binding = kBindOffsets) uniform usamplerBuffer offsets;
 layout(binding = kBindNeighbors) uniform usamplerBuffer neighbors;
@@ -131,8 +134,8 @@ layout(std430, binding = kBindFallbacks) buffer Fallbacks {
   uint fallbackList[];
 };
 
-// The vertex this invocation fits, or false when it has none.
-bool fittedVertex(out uint i) {
+// The vertex (or element) whose rotation this invocation fits, or false when it has none.
+bool fittedRotation(out uint i) {
   uint id = gl_GlobalInvocationID.x;
   if (kFallback) {
     if (id >= fallbackCount) return false;
@@ -140,7 +143,21 @@ bool fittedVertex(out uint i) {
     return true;
   }
   i = id;
-  return id < pc.vertexCount;
+  return id < pc.rotationCount;
+}
+
+// The rotation about z maximising tr(R A ᵀ) over the xy block of A (deformed × rest): with
+// c = A00 + A11 and s = A10 − A01, R turns by θ = atan2(s, c). Its quaternion (0, 0, sin θ/2,
+// cos θ/2) is proportional to (s, r + c) and to (r − c, s), r = |(c, s)| (s² = (r − c)(r + c));
+// the first is taken for c ≥ 0 and the second for c < 0, so neither loses its precision by
+// cancellation. A zero block gives the identity, as atan2(0, 0) = 0 does.
+vec4 planarQuaternion(mat3 a) {
+  float c = a[0][0] + a[1][1], s = a[0][1] - a[1][0];
+  float r = length(vec2(c, s));
+  if (r == 0.0) return vec4(0.0, 0.0, 0.0, 1.0);
+  vec2 h = c >= 0.0 ? vec2(s, r + c) : vec2(r - c, s);
+  h = normalize(h);
+  return vec4(0.0, 0.0, h.x, h.y);
 }
 
 // Newton steps of the fit before the robust one takes over.
@@ -194,8 +211,10 @@ vec4 newtonRotation(mat3 a, vec4 q, out bool converged) {
 }
 
 // R_i for the covariance A (see newtonRotation), `last` its last value: Newton steps in the
-// first pass, which lists vertex i when they do not settle; the robust fit in the second.
+// first pass, which lists vertex (element) i when they do not settle; the robust fit in the
+// second; the closed form in the plane.
 vec4 fitRotation(uint i, mat3 a, vec4 last) {
+  if (kPlanar) return planarQuaternion(a);
   if (kFallback) return hornQuaternion(transpose(a), true);
   bool converged;
   vec4 q = newtonRotation(a, last, converged);

@@ -21,7 +21,7 @@ float weight(uint f, uint c) { return texelFetch(cornerWeights, int(3 * f + c)).
 
 void main() {
   uint i;
-  if (!fittedVertex(i)) return;
+  if (!fittedRotation(i)) return;
   vec3 qi = positionAt(i);
   mat3 a = mat3(0.0);
   for (uint k = offsetAt(i); k < offsetAt(i + 1); ++k) {

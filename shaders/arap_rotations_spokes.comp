@@ -13,7 +13,7 @@ layout(std430, binding = kBindEnergy) writeonly buffer Energy { float energy[]; 
 
 void main() {
   uint i;
-  if (!fittedVertex(i)) return;
+  if (!fittedRotation(i)) return;
   vec3 qi = positionAt(i);
   uint begin = offsetAt(i), end = offsetAt(i + 1);
   mat3 a = mat3(0.0);

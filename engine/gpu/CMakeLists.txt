@@ -14,4 +14,5 @@ target_precompile_headers(arap_gpu PRIVATE <vulkan/vulkan_raii.hpp>)
 arap_embed_shaders(TARGET arap_gpu SOURCES
   ${PROJECT_SOURCE_DIR}/shaders/arap_rotations_spokes.comp
   ${PROJECT_SOURCE_DIR}/shaders/arap_rotations_rims.comp
+  ${PROJECT_SOURCE_DIR}/shaders/arap_rotations_elements.comp
   ${PROJECT_SOURCE_DIR}/shaders/arap_rhs.comp)

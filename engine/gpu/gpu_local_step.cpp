@@ -35,6 +35,9 @@ const std::uint32_t kRotationsSpokes[] = {
 const std::uint32_t kRotationsRims[] = {
 #include "shaders/arap_rotations_rims.comp.inc"
 };
+const std::uint32_t kRotationsElements[] = {
+#include "shaders/arap_rotations_elements.comp.inc"
+};
 const std::uint32_t kRhs[] = {
 #include "shaders/arap_rhs.comp.inc"
 };
@@ -77,7 +80,51 @@ struct Entries {
   std::vector<float> self;  // 4 per vertex: c, s
 };
 
+// The elements energy's entries: per element edge ab, (p_a − p_b, c^t_ab); per element t around
+// vertex i (in the order of elements.ids), (v_it, t) with v_it = Σ_{j∈t, j≠i} c^t_ij (p_i − p_j);
+// no self terms.
+Entries makeElementEntries(const arap::ArapModel& model) {
+  const arap::ElementData& el = model.elements;
+  const arap::Positions& p = model.rest.positions;
+  const auto corners = static_cast<std::size_t>(el.corners);
+  const auto edges = static_cast<std::size_t>(el.edgesPerElement());
+  const auto edgeOf = [&](std::size_t k) {
+    return corners == 4 ? arap::kTetEdges[k] : arap::kTriangleEdges[k];
+  };
+  auto at = [&](std::uint32_t i) -> Vec3 { return p.row(i).transpose(); };
+  Entries out;
+  out.fit.resize(4 * edges * el.count());
+  std::vector<Vec3> v(el.count() * corners, Vec3::Zero());  // v_it at corners·t + corner
+  for (std::size_t t = 0; t < el.count(); ++t)
+    for (std::size_t k = 0; k < edges; ++k) {
+      const std::size_t a = t * corners + edgeOf(k)[0], b = t * corners + edgeOf(k)[1];
+      const Vec3 e = at(el.vertices[a]) - at(el.vertices[b]);
+      const double w = el.weights[t * edges + k];
+      for (int d = 0; d < 3; ++d) out.fit[4 * (t * edges + k) + d] = static_cast<float>(e[d]);
+      out.fit[4 * (t * edges + k) + 3] = static_cast<float>(w);
+      v[a] += w * e;
+      v[b] -= w * e;
+    }
+  const std::size_t n = model.rest.vertexCount();
+  out.rhs.resize(4 * el.ids.size());
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t k = el.offsets[i]; k < el.offsets[i + 1]; ++k) {
+      const std::uint32_t t = el.ids[k];
+      // An element naming vertex i at two corners gives its sum to its first entry only.
+      const auto listed = el.ids.begin() + el.offsets[i];
+      Vec3 sum = Vec3::Zero();
+      if (std::find(listed, el.ids.begin() + k, t) == el.ids.begin() + k)
+        for (std::size_t c = 0; c < corners; ++c)
+          if (el.vertices[t * corners + c] == i) sum += v[t * corners + c];
+      for (int d = 0; d < 3; ++d) out.rhs[4 * k + d] = static_cast<float>(sum[d]);
+      out.rhs[4 * k + 3] = std::bit_cast<float>(t);
+    }
+  out.self.assign(4 * n, 0.0f);
+  return out;
+}
+
 Entries makeEntries(const arap::ArapModel& model) {
+  if (model.energyType == arap::EnergyType::Elements) return makeElementEntries(model);
   const arap::Topology& t = model.topology;
   const arap::Positions& p = model.rest.positions;
   const std::size_t n = t.vertexCount(), entries = t.neighbors.size();
@@ -163,6 +210,7 @@ struct GpuLocalStep::Impl {
   const Buffer& buffer(std::uint32_t binding) const { return *bound[binding]; }
   bool staged() const { return !buffer(sh::kBindPositions).hostVisible(); }
   bool smoothing() const { return model.energyType == arap::EnergyType::SrArap; }
+  bool elements() const { return model.energyType == arap::EnergyType::Elements; }
 
   // Members in creation order; destroyed in reverse, so everything made on the device goes
   // before an owned context.
@@ -172,6 +220,7 @@ struct GpuLocalStep::Impl {
   const gpu::DeviceMesh* mesh;                 // triangles and face lists; owned or borrowed
   std::unique_ptr<gpu::DeviceMesh> ownedMesh;  // null when borrowed
   std::size_t vertexCount = 0;
+  std::size_t rotationCount = 0;  // #V, or #E for the elements energy
   std::vector<Buffer> buffers;  // this step's own, in binding order (reserved: never moved)
   std::array<const Buffer*, sh::kBindingCount> bound{};  // indexed by binding (arap_shared.h)
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();      // the rest pose's bounding-box centre
@@ -208,6 +257,7 @@ vk::Format texelFormat(std::uint32_t binding) {
     case sh::kBindFaceOffsets:
     case sh::kBindFaceIds:
     case sh::kBindTriangles:
+    case sh::kBindElementCorners:
       return vk::Format::eR32Uint;
     case sh::kBindCornerWeights:
       return vk::Format::eR32Sfloat;
@@ -219,7 +269,7 @@ vk::Format texelFormat(std::uint32_t binding) {
 void GpuLocalStep::Impl::createBuffers() {
   const arap::Topology& topo = model.topology;
   using Usage = vk::BufferUsageFlagBits;
-  const std::size_t n = vertexCount;
+  const std::size_t n = vertexCount, r = rotationCount;
   const bool rims = model.energyType == arap::EnergyType::SpokesAndRims;
   const Entries entries = makeEntries(model);
 
@@ -242,7 +292,9 @@ void GpuLocalStep::Impl::createBuffers() {
     add(binding, Usage::eUniformTexelBuffer, values.size() * 4, values.data());
   };
   const auto texel = Usage::eUniformTexelBuffer;
-  add(sh::kBindOffsets, texel, topo.offsets.size() * 4, topo.offsets.data());
+  // The right-hand side gathers over the one-rings, or the elements around each vertex.
+  const std::vector<std::uint32_t>& offsets = elements() ? model.elements.offsets : topo.offsets;
+  add(sh::kBindOffsets, texel, offsets.size() * 4, offsets.data());
   add(sh::kBindNeighbors, texel, topo.neighbors.size() * 4, topo.neighbors.data());
   addFloats(sh::kBindFitEntries, entries.fit);
   addFloats(sh::kBindRhsEntries, entries.rhs);
@@ -250,8 +302,8 @@ void GpuLocalStep::Impl::createBuffers() {
   add(sh::kBindPositions, texel, n * 16);
   // Both halves start at the identity: the warm start of the first fit, and sr_arap's R_j
   // before any fit. Bound twice: as texels to read, as a storage buffer to write.
-  std::vector<float> identity(8 * n, 0.0f);
-  for (std::size_t i = 0; i < 2 * n; ++i) identity[4 * i + 3] = 1.0f;
+  std::vector<float> identity(8 * r, 0.0f);
+  for (std::size_t i = 0; i < 2 * r; ++i) identity[4 * i + 3] = 1.0f;
   add(sh::kBindLastQuaternions, texel | Usage::eStorageBuffer, identity.size() * 4,
       identity.data());
   bound[sh::kBindQuaternions] = bound[sh::kBindLastQuaternions];
@@ -263,9 +315,11 @@ void GpuLocalStep::Impl::createBuffers() {
   bound[sh::kBindFaceIds] = &mesh->faceIds();
   bound[sh::kBindTriangles] = &mesh->triangles();
   addFloats(sh::kBindCornerWeights, toFloat(model.cornerWeights));
+  add(sh::kBindElementCorners, texel, model.elements.vertices.size() * 4,
+      model.elements.vertices.data());
   add(sh::kBindRhs, Usage::eStorageBuffer, n * 12);
-  add(sh::kBindEnergy, Usage::eStorageBuffer, n * 4);
-  add(sh::kBindFallbacks, Usage::eStorageBuffer | Usage::eIndirectBuffer, 16 + n * 4);
+  add(sh::kBindEnergy, Usage::eStorageBuffer, r * 4);
+  add(sh::kBindFallbacks, Usage::eStorageBuffer | Usage::eIndirectBuffer, 16 + r * 4);
 
   for (std::uint32_t b = 0; b < sh::kTexelBindingCount; ++b)
     views.emplace_back(
@@ -280,9 +334,9 @@ void GpuLocalStep::Impl::createBuffers() {
     if (!buffer(binding).hostVisible())
       out.emplace(context, bytes, vk::BufferUsageFlagBits::eTransferDst, MemoryIntent::Readback);
   };
-  readback(readQuaternions, sh::kBindLastQuaternions, n * 16);
+  readback(readQuaternions, sh::kBindLastQuaternions, r * 16);
   readback(readRhs, sh::kBindRhs, n * 12);
-  readback(readEnergy, sh::kBindEnergy, n * 4);
+  readback(readEnergy, sh::kBindEnergy, r * 4);
   readback(readFallbacks, sh::kBindFallbacks, 16);
 }
 
@@ -302,15 +356,21 @@ void GpuLocalStep::Impl::createPipelines() {
       vk::raii::PipelineLayout(device, vk::PipelineLayoutCreateInfo({}, layouts, push));
   const bool rims = model.energyType == arap::EnergyType::SpokesAndRims;
   const std::span<const std::uint32_t> rotations =
-      rims ? std::span<const std::uint32_t>(kRotationsRims) : kRotationsSpokes;
+      elements() ? std::span<const std::uint32_t>(kRotationsElements)
+      : rims     ? std::span<const std::uint32_t>(kRotationsRims)
+                 : kRotationsSpokes;
   const std::uint32_t smooth = smoothing() ? 1 : 0;
+  const std::uint32_t planar = model.dimension == 2 ? 1 : 0;
+  // Constant 4: the element shader's corners, the right-hand side's kElements.
+  const auto corners = static_cast<std::uint32_t>(model.elements.corners);
   for (std::uint32_t energy = 0; energy < 2; ++energy) {
     for (std::uint32_t fallback = 0; fallback < 2; ++fallback) {
-      const std::uint32_t constants[] = {energy, smooth, fallback};  // kEnergy, kSmoothing, ...
+      // kEnergy, kSmoothing, kFallback, kPlanar, kCorners (arap_local.glsl and the shaders).
+      const std::uint32_t constants[] = {energy, smooth, fallback, planar, corners};
       rotationsPipelines[fallback][energy] =
           gpu::makeComputePipeline(context, pipelineLayout, rotations, constants);
     }
-    const std::uint32_t constants[] = {energy, smooth, 0};
+    const std::uint32_t constants[] = {energy, smooth, 0, planar, elements() ? 1u : 0u};
     rhsPipelines[energy] = gpu::makeComputePipeline(context, pipelineLayout, kRhs, constants);
   }
 
@@ -377,15 +437,17 @@ void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool ener
   using Stage = vk::PipelineStageFlagBits;
   using Access = vk::AccessFlagBits;
   const auto n = static_cast<std::uint32_t>(vertexCount);
+  const auto r = static_cast<std::uint32_t>(rotationCount);
   const sh::LocalStepPush push{.vertexCount = n,
                                .computeEnergy = energy ? 1u : 0u,
                                .smoothing = smoothing() ? 1u : 0u,
-                               .readBase = writes == 1 ? 0 : n,
-                               .writeBase = writes == 1 ? n : 0,
-                               .pad0 = 0,
+                               .readBase = writes == 1 ? 0 : r,
+                               .writeBase = writes == 1 ? r : 0,
+                               .rotationCount = r,
                                .pad1 = 0,
                                .pad2 = 0};
   const std::uint32_t groups = gpu::groupCount(vertexCount, sh::kLocalGroupSize);
+  const std::uint32_t rotationGroups = gpu::groupCount(rotationCount, sh::kLocalGroupSize);
   cmd.begin(vk::CommandBufferBeginInfo());
   if (phaseTimings) queries->reset(cmd);
   if (phaseTimings) queries->write(cmd, kStart, Stage::eTopOfPipe);
@@ -401,7 +463,7 @@ void GpuLocalStep::Impl::recordFit(const vk::raii::CommandBuffer& cmd, bool ener
   cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout, 0, *descriptorSet, {});
   cmd.pushConstants<sh::LocalStepPush>(*pipelineLayout, vk::ShaderStageFlagBits::eCompute, 0, push);
   cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *rotationsPipelines[0][energy ? 1 : 0]);
-  cmd.dispatch(groups, 1, 1);
+  cmd.dispatch(rotationGroups, 1, 1);
   memoryBarrier(cmd, Stage::eComputeShader, Access::eShaderWrite,
                 Stage::eComputeShader | Stage::eDrawIndirect,
                 Access::eShaderRead | Access::eShaderWrite | Access::eIndirectCommandRead);
@@ -458,7 +520,7 @@ const float* GpuLocalStep::Impl::result(std::uint32_t binding) const {
   if (!quaternions) return static_cast<const float*>(buffer(binding).mapped());
   // parity has flipped since: the last fit wrote the half it no longer names.
   const auto* base = static_cast<const float*>(buffer(sh::kBindLastQuaternions).mapped());
-  return base + (parity == 0 ? 4 * vertexCount : 0);
+  return base + (parity == 0 ? 4 * rotationCount : 0);
 }
 
 GpuLocalStep::GpuLocalStep(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -488,25 +550,30 @@ arap::Result<std::unique_ptr<GpuLocalStep::Impl>> makeImpl(std::unique_ptr<gpu::
                                                            const gpu::DeviceMesh* mesh) {
   const std::size_t n = model.rest.vertexCount();
   if (n == 0) return arap::makeError("GPU local step: the mesh has no vertices");
+  const std::size_t r = model.rotationCount();
+  if (r == 0) return arap::makeError("GPU local step: the mesh has no elements");
   const auto& limits = context.properties().limits;
-  const std::size_t largest = n * 12;
+  const std::size_t largest = std::max(n * 12, r * 32);  // the rhs, both quaternion halves
   if (largest > limits.maxStorageBufferRange)
     return arap::makeError("GPU local step: the mesh needs a " + std::to_string(largest) +
                            "-byte storage buffer, over the device's limit of " +
                            std::to_string(limits.maxStorageBufferRange));
-  const std::size_t texels = std::max({2 * n, model.topology.neighbors.size(),
-                                       model.topology.faceIds.size(), 3 * model.rest.faceCount()});
+  const arap::ElementData& el = model.elements;
+  const std::size_t texels =
+      std::max({2 * r, n + 1, model.topology.neighbors.size(), model.topology.faceIds.size(),
+                3 * model.rest.faceCount(), el.vertices.size(), el.weights.size(), el.ids.size()});
   if (texels > limits.maxTexelBufferElements)
     return arap::makeError("GPU local step: the mesh needs a texel buffer of " +
                            std::to_string(texels) + " elements, over the device's limit of " +
                            std::to_string(limits.maxTexelBufferElements));
-  if (gpu::groupCount(n, sh::kLocalGroupSize) > limits.maxComputeWorkGroupCount[0])
-    return arap::makeError("GPU local step: too many vertices for one dispatch");
+  if (gpu::groupCount(std::max(n, r), sh::kLocalGroupSize) > limits.maxComputeWorkGroupCount[0])
+    return arap::makeError("GPU local step: too many vertices or elements for one dispatch");
   assert(!mesh || (mesh->vertexCount() == n && &mesh->context() == &context));
   auto failAfter = failAfterFromEnvironment();
   if (!failAfter) return failAfter.error();
   auto impl = std::make_unique<GpuLocalStep::Impl>(std::move(owned), context, model, mesh);
   impl->vertexCount = n;
+  impl->rotationCount = r;
   impl->failAfter = *failAfter;
   const arap::Positions& rest = model.rest.positions;
   impl->origin = 0.5 * (rest.colwise().minCoeff() + rest.colwise().maxCoeff()).transpose();
@@ -574,10 +641,11 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
     out.rhs->resize(static_cast<Eigen::Index>(n), 3);
     toDouble(m.result(sh::kBindRhs), {out.rhs->data(), n * 3});
   }
+  const std::size_t rotations = m.rotationCount;
   if (out.rotations) {
-    out.rotations->resize(static_cast<Eigen::Index>(n), 9);
+    out.rotations->resize(static_cast<Eigen::Index>(rotations), 9);
     const float* q = m.result(sh::kBindQuaternions);
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < rotations; ++i) {
       // (x, y, z, w) as stored; normalised again in double.
       const Eigen::Quaterniond r =
           Eigen::Quaterniond(q[4 * i + 3], q[4 * i], q[4 * i + 1], q[4 * i + 2]).normalized();
@@ -586,10 +654,11 @@ void GpuLocalStep::fit(const arap::Positions& current, const arap::FitRequest& o
     }
   }
   if (out.energy) {
-    // Summed in double: the per-vertex terms are float, their total should not lose more.
+    // Summed in double: the per-vertex (per-element) terms are float, their total should not
+    // lose more.
     const float* e = m.result(sh::kBindEnergy);
     double sum = 0;
-    for (std::size_t i = 0; i < n; ++i) sum += e[i];
+    for (std::size_t i = 0; i < rotations; ++i) sum += e[i];
     *out.energy = sum;
   }
   t.convertOutMs = msSince(convertStart);

@@ -1,6 +1,7 @@
 #pragma once
-// The ARAP local step in compute shaders: per-vertex covariance and closest rotation, then the
-// right-hand side of the global step (and the per-vertex energy when asked). Topology, weights
+// The ARAP local step in compute shaders: per-vertex (for the elements energy, per-element)
+// covariance and closest rotation, then the right-hand side of the global step (and the energy
+// when asked); on a planar model (dimension 2) the rotations are about z. Topology, weights
 // and rest data are uploaded once; each fit() uploads the current positions as floats, runs the
 // rotation and right-hand-side passes and reads back b (and R, E) as doubles. The rotations stay
 // on the device between fits: each fit starts from the last one's (and sr_arap reads them).
@@ -46,7 +47,7 @@ struct GpuLocalStepTimings {
   double downloadMs = 0;    // GPU: copies into readback memory (0 where memory is shared)
   double convertOutMs = 0;  // host: float → double of what was asked for
   double totalMs = 0;       // host: the whole fit(), submission and waiting included
-  /// Vertices whose warm-started Newton steps did not settle and took the robust fit.
+  /// Vertices (elements) whose warm-started Newton steps did not settle and took the robust fit.
   std::uint32_t fallbackVertices = 0;
 };
 
