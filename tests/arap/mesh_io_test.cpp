@@ -291,7 +291,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"normal.obj", kTriangle + "f 1//-1 2//1 3//1\n",
                  ":4: normal index -1 out of range (0 so far)"},
         BadInput{"nofaces.obj", kTriangle, ": no faces"}, BadInput{"empty.obj", "", ": no faces"},
-        BadInput{"m.xyz", kTriangle, ": unknown mesh format (expected .obj, .ply, .off or .stl)"},
+        BadInput{"m.xyz", kTriangle,
+                 ": unknown mesh format (expected .obj, .ply, .off, .stl, .mesh, .node, .ele or "
+                 ".msh)"},
         BadInput{"notply.ply", "solid\n", ":1: not a PLY file"},
         BadInput{"format.ply", "ply\nformat binary 1.0\n", ":2: unknown PLY format 'binary'"},
         BadInput{"type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\n",

@@ -16,4 +16,11 @@ Scenario makeBendScenario(const Mesh& mesh, double fraction = 0.1, double degree
 /// so that the tools work without any downloaded data.
 Mesh makeTube(int segments = 64, int sides = 24);
 
+/// A tetrahedral bar: the box [-1, 1] × [-0.125, 0.125]² (the default tube's length and width)
+/// cut into nx × ny × nz equal cells, each split into 6 positively oriented tetrahedra around
+/// its diagonal from the lowest corner to the highest (the same split in every cell, so faces
+/// match between neighbours). Vertices are numbered x fastest, then y, then z; the triangles are
+/// the boundary surface.
+Mesh makeTetBar(int nx = 32, int ny = 4, int nz = 4);
+
 }  // namespace arap

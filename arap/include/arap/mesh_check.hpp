@@ -24,6 +24,16 @@ struct MeshReport {
   std::size_t duplicateFaces = 0;      // faces on the same three vertices as an earlier face
   std::size_t sameDirectionEdges = 0;  // directed edges a->b that more than one face runs along
   std::optional<std::size_t> genus;    // summed over components; none where non-manifold
+
+  // A volume's figures (all zero for a surface, and then left out of the report). The figures
+  // above are then those of its boundary surface: non-manifold edges or vertices there mean a
+  // non-manifold boundary.
+  std::size_t tets = 0;
+  std::size_t invertedTets = 0;      // negative signed volume (and not degenerate)
+  std::size_t degenerateTets = 0;    // |volume| ≤ 1e-12 × (longest edge)³, or a repeated corner
+  std::size_t boundaryFaces = 0;     // faces of exactly one tetrahedron
+  std::size_t nonManifoldFaces = 0;  // faces shared by more than two tetrahedra
+  bool manifoldBoundary() const { return nonManifoldEdges == 0 && nonManifoldVertices == 0; }
 };
 
 MeshReport checkMesh(const Mesh& mesh);

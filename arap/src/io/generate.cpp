@@ -2,11 +2,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include <Eigen/Geometry>
 
 #include "arap/generate.hpp"
-#include "arap/generate.hpp"
+#include "arap/volume.hpp"
 
 namespace arap {
 
@@ -71,6 +72,43 @@ Mesh makeTube(int segments, int sides) {
     m.triangles.row(f++) << static_cast<std::uint32_t>(right), id(segments, s), id(segments, s + 1);
   }
   return m;
+}
+
+Mesh makeTetBar(int nx, int ny, int nz) {
+  const Eigen::Vector3d lo(-1.0, -0.125, -0.125), size(2.0, 0.25, 0.25);
+  const int cells[3] = {nx, ny, nz};
+  Positions p((nx + 1) * (ny + 1) * (nz + 1), 3);
+  auto id = [&](int i, int j, int k) {
+    return static_cast<std::uint32_t>(i + (nx + 1) * (j + (ny + 1) * k));
+  };
+  for (int k = 0; k <= nz; ++k)
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i) {
+        const int at[3] = {i, j, k};
+        for (int axis = 0; axis < 3; ++axis)
+          p(id(i, j, k), axis) = lo[axis] + size[axis] * at[axis] / cells[axis];
+      }
+
+  // The 6 tetrahedra of a cell are the monotone paths from corner 000 to 111, one per order of
+  // the three axes (Kuhn's split); half of them come out negatively oriented and get two
+  // corners swapped.
+  constexpr int kOrders[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  Tetrahedra t(6 * nx * ny * nz, 4);
+  Eigen::Index row = 0;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        for (const auto& order : kOrders) {
+          int corner[3] = {i, j, k};
+          t(row, 0) = id(corner[0], corner[1], corner[2]);
+          for (int step = 0; step < 3; ++step) {
+            ++corner[order[step]];
+            t(row, step + 1) = id(corner[0], corner[1], corner[2]);
+          }
+          if (sixSignedVolume(p, t, row) < 0) std::swap(t(row, 2), t(row, 3));
+          ++row;
+        }
+  return makeVolumeMesh(std::move(p), std::move(t));
 }
 
 }  // namespace arap

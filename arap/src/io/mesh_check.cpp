@@ -1,11 +1,13 @@
-// The `arap check` report. Edges are found by sorting the 3F face sides by their vertex pair, so
-// that one pass over equal runs gives every per-edge figure (faces per edge, orientation, the
-// cotangent weight) without a hash map; fans and components come from union-find.
+// The `arap check` report, and for a volume its tetrahedra's figures. Edges are found by sorting
+// the 3F face sides by their vertex pair, so that one pass over equal runs gives every per-edge
+// figure (faces per edge, orientation, the cotangent weight) without a hash map; fans and
+// components come from union-find.
 #include "arap/mesh_check.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cassert>
+#include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <sstream>
@@ -14,6 +16,8 @@
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
+
+#include "arap/volume.hpp"
 
 namespace arap {
 namespace {
@@ -52,6 +56,32 @@ struct Side {
     return key != other.key ? key < other.key : corner < other.corner;
   }
 };
+
+// A tetrahedron counts as flat when six times its volume is at most this times its longest edge
+// cubed (a regular one has about 0.7).
+constexpr double kDegenerateTetRatio = 1e-12;
+
+void checkTetrahedra(const Mesh& mesh, MeshReport& report) {
+  const Positions& p = mesh.positions;
+  const Tetrahedra& t = mesh.tetrahedra;
+  assert(t.maxCoeff() < mesh.vertexCount());
+  report.tets = mesh.tetCount();
+  for (Eigen::Index i = 0; i < t.rows(); ++i) {
+    double longest = 0;
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        longest = std::max(longest, (p.row(t(i, a)) - p.row(t(i, b))).norm());
+    const double volume6 = sixSignedVolume(p, t, i);
+    if (std::abs(volume6) <= kDegenerateTetRatio * longest * longest * longest) {
+      ++report.degenerateTets;
+    } else if (volume6 < 0) {
+      ++report.invertedTets;
+    }
+  }
+  const TetFaceCounts faces = countTetFaces(t);
+  report.boundaryFaces = faces.boundary;
+  report.nonManifoldFaces = faces.nonManifold;
+}
 
 }  // namespace
 
@@ -208,6 +238,7 @@ MeshReport checkMesh(const Mesh& mesh) {
     if (twiceGenus >= 0 && twiceGenus % 2 == 0)
       report.genus = static_cast<std::size_t>(twiceGenus / 2);
   }
+  if (mesh.isVolume()) checkTetrahedra(mesh, report);
   return report;
 }
 
@@ -228,6 +259,14 @@ std::string toJson(const MeshReport& r) {
   json["negative_cotan_edges"] = r.negativeCotanEdges;
   json["obtuse_triangles"] = r.obtuseTriangles;
   json["genus"] = r.genus ? nlohmann::ordered_json(*r.genus) : nlohmann::ordered_json(nullptr);
+  if (r.tets > 0) {
+    json["tets"] = r.tets;
+    json["inverted_tets"] = r.invertedTets;
+    json["degenerate_tets"] = r.degenerateTets;
+    json["boundary_faces"] = r.boundaryFaces;
+    json["non_manifold_faces"] = r.nonManifoldFaces;
+    json["manifold_boundary"] = r.manifoldBoundary();
+  }
   return json.dump(2);
 }
 
@@ -252,6 +291,14 @@ std::string toText(const MeshReport& r) {
   number("negative cotan edges", r.negativeCotanEdges);
   number("obtuse triangles", r.obtuseTriangles);
   line("genus", r.genus ? std::to_string(*r.genus) : "n/a (not an oriented manifold)");
+  if (r.tets > 0) {
+    number("tets", r.tets);
+    number("inverted tets", r.invertedTets);
+    number("degenerate tets", r.degenerateTets);
+    number("boundary faces", r.boundaryFaces);
+    number("non-manifold faces", r.nonManifoldFaces);
+    line("manifold boundary", r.manifoldBoundary() ? "yes" : "no");
+  }
   return out.str();
 }
 

@@ -1,4 +1,5 @@
-// Choosing a reader by extension, STL through assimp, and writing OBJ / PLY atomically.
+// Choosing a reader or writer by extension, STL through assimp, and writing OBJ / PLY here; the
+// volume formats have files of their own.
 #include "arap/mesh_io.hpp"
 
 #include <algorithm>
@@ -10,12 +11,15 @@
 #include <cstdint>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
 
 #include "mesh_readers.hpp"
+#include "mesh_writers.hpp"
+#include "number_text.hpp"
 
 namespace arap {
 
@@ -28,17 +32,26 @@ std::string lowerExtension(const std::filesystem::path& path) {
 
 namespace {
 
-void appendNumber(std::string& out, double value) {
-  // Shortest digits that read back to the same double.
-  char text[32];
-  const auto result = std::to_chars(text, text + sizeof text, value);
-  out.append(text, result.ptr);
+using detail::appendNumber;
+
+constexpr const char* kReadable = "(expected .obj, .ply, .off, .stl, .mesh, .node, .ele or .msh)";
+constexpr const char* kWritable = "(expected .obj, .ply, .mesh, .node, .ele or .msh)";
+
+bool isReadable(const std::string& ext) {
+  for (const char* known : {".obj", ".ply", ".off", ".stl", ".mesh", ".node", ".ele", ".msh"})
+    if (ext == known) return true;
+  return false;
 }
 
-void appendNumber(std::string& out, std::uint64_t value) {
-  char text[24];
-  const auto result = std::to_chars(text, text + sizeof text, value);
-  out.append(text, result.ptr);
+bool isTetGen(const std::string& ext) { return ext == ".node" || ext == ".ele"; }
+
+// The TetGen pair a path names: X.node and X.ele beside it, whichever of the two it is.
+std::pair<std::filesystem::path, std::filesystem::path> tetGenPair(std::filesystem::path path) {
+  std::filesystem::path ele = path;
+  const bool upper = path.extension().string() != lowerExtension(path);
+  path.replace_extension(upper ? ".NODE" : ".node");
+  ele.replace_extension(upper ? ".ELE" : ".ele");
+  return {path, ele};
 }
 
 std::string formatObj(const Mesh& mesh) {
@@ -95,6 +108,8 @@ Result<void> checkWritable(const std::string& file, const Mesh& mesh) {
     return makeError(file + ": cannot write a mesh with non-finite coordinates");
   if (mesh.triangles.size() > 0 && mesh.triangles.maxCoeff() >= mesh.vertexCount())
     return makeError(file + ": cannot write a mesh with a face index out of range");
+  if (mesh.tetrahedra.size() > 0 && mesh.tetrahedra.maxCoeff() >= mesh.vertexCount())
+    return makeError(file + ": cannot write a mesh with a tetrahedron index out of range");
   return {};
 }
 
@@ -169,43 +184,84 @@ Result<Mesh> readStl(const std::string& file, std::string_view bytes) {
 
 Result<Mesh> readMeshFromMemory(const std::string& name, std::string_view bytes) {
   const std::string ext = lowerExtension(name);
-  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
-    return makeError(name + ": unknown mesh format (expected .obj, .ply, .off or .stl)");
+  if (!isReadable(ext)) return makeError(name + ": unknown mesh format " + kReadable);
+  if (isTetGen(ext))
+    return makeError(name + ": a TetGen mesh is two files (.node and .ele): read it from its files");
   // A UTF-8 byte-order mark would otherwise glue itself to the first keyword, and the first
   // `v` line of an OBJ would be skipped as an unknown one. (Binary STL has no text to mark.)
   constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
   if (ext != ".stl" && bytes.starts_with(kByteOrderMark)) bytes.remove_prefix(3);
-  Result<Mesh> mesh = ext == ".obj"   ? detail::readObj(name, bytes)
-                      : ext == ".ply" ? detail::readPly(name, bytes)
-                      : ext == ".off" ? detail::readOff(name, bytes)
-                                      : detail::readStl(name, bytes);
+  Result<Mesh> mesh = ext == ".obj"    ? detail::readObj(name, bytes)
+                      : ext == ".ply"  ? detail::readPly(name, bytes)
+                      : ext == ".off"  ? detail::readOff(name, bytes)
+                      : ext == ".mesh" ? detail::readMedit(name, bytes)
+                      : ext == ".msh"  ? detail::readGmsh(name, bytes)
+                                       : detail::readStl(name, bytes);
   if (mesh && mesh->faceCount() == 0) return makeError(name + ": no faces");
+  return mesh;
+}
+
+Result<Mesh> readTetGenFromMemory(const std::string& nodeName, std::string_view node,
+                                  const std::string& eleName, std::string_view ele) {
+  Result<Mesh> mesh = detail::readTetGen(nodeName, node, eleName, ele);
+  if (mesh && mesh->faceCount() == 0) return makeError(eleName + ": no boundary faces");
   return mesh;
 }
 
 Result<Mesh> readMesh(const std::filesystem::path& path) {
   const std::string file = path.string();
   const std::string ext = lowerExtension(path);
-  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
-    return makeError(file + ": unknown mesh format (expected .obj, .ply, .off or .stl)");
+  if (!isReadable(ext)) return makeError(file + ": unknown mesh format " + kReadable);
+  if (isTetGen(ext)) {
+    const auto [nodePath, elePath] = tetGenPair(path);
+    Result<std::string> node = readRegularFile(nodePath, kMaxMeshBytes);
+    if (!node) return node.error();
+    Result<std::string> ele = readRegularFile(elePath, kMaxMeshBytes);
+    if (!ele) return ele.error();
+    return readTetGenFromMemory(nodePath.string(), *node, elePath.string(), *ele);
+  }
   Result<std::string> bytes = readRegularFile(path, kMaxMeshBytes);
   if (!bytes) return bytes.error();
   return readMeshFromMemory(file, *bytes);
 }
 
+Result<std::vector<OutputFile>> formatMeshFiles(const std::filesystem::path& path,
+                                                const Mesh& mesh) {
+  const std::string file = path.string();
+  const std::string ext = lowerExtension(path);
+  if (isTetGen(ext)) {
+    if (!mesh.isVolume())
+      return makeError(file + ": TetGen files hold tetrahedra, and this mesh has none");
+    if (Result<void> writable = checkWritable(file, mesh); !writable) return writable.error();
+    auto [nodePath, elePath] = tetGenPair(path);
+    detail::TetGenText text = detail::formatTetGen(mesh);
+    return std::vector<OutputFile>{{std::move(nodePath), std::move(text.node)},
+                                   {std::move(elePath), std::move(text.ele)}};
+  }
+  Result<std::string> text = formatMesh(path, mesh);
+  if (!text) return text.error();
+  return std::vector<OutputFile>{{path, std::move(*text)}};
+}
+
 Result<std::string> formatMesh(const std::filesystem::path& path, const Mesh& mesh) {
   const std::string file = path.string();
   const std::string ext = lowerExtension(path);
-  if (ext != ".obj" && ext != ".ply")
-    return makeError(file + ": cannot write this format (expected .obj or .ply)");
+  if (isTetGen(ext))
+    return makeError(file + ": TetGen writes two files (.node and .ele): use formatMeshFiles");
+  if (ext != ".obj" && ext != ".ply" && ext != ".mesh" && ext != ".msh")
+    return makeError(file + ": cannot write this format " + kWritable);
   if (Result<void> writable = checkWritable(file, mesh); !writable) return writable.error();
-  return ext == ".obj" ? formatObj(mesh) : formatPly(mesh);
+  // A volume written to a surface format is its boundary surface, with every vertex.
+  return ext == ".obj"    ? formatObj(mesh)
+         : ext == ".ply"  ? formatPly(mesh)
+         : ext == ".mesh" ? detail::formatMedit(mesh)
+                          : detail::formatGmsh(mesh);
 }
 
 Result<void> writeMesh(const std::filesystem::path& path, const Mesh& mesh) {
-  Result<std::string> text = formatMesh(path, mesh);
-  if (!text) return text.error();
-  return writeFileAtomically(path, *text);
+  Result<std::vector<OutputFile>> files = formatMeshFiles(path, mesh);
+  if (!files) return files.error();
+  return writeFilesAtomically(*files);
 }
 
 }  // namespace arap
