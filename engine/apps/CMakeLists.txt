@@ -8,7 +8,8 @@ if(TARGET arap_gpu)
   target_link_libraries(arap_apps PRIVATE arap_gpu)
 endif()
 
-add_executable(arap cli_main.cpp cmd_deform.cpp cmd_check.cpp cmd_bench.cpp cmd_example.cpp)
+add_executable(arap cli_main.cpp cmd_deform.cpp cmd_check.cpp cmd_bench.cpp cmd_example.cpp
+                    cmd_tetrahedralize.cpp)
 target_link_libraries(arap PRIVATE arap_apps arap_io arap_warnings CLI11::CLI11
                                    nlohmann_json::nlohmann_json)
 if(TARGET arap_gpu)

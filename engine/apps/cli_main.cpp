@@ -1,4 +1,4 @@
-// The `arap` command-line tool: deform, check, render, bench, edit.
+// The `arap` command-line tool: deform, check, tetrahedralize, render, bench, edit.
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
   app::registerCheck(cli, runner);
   app::registerBench(cli, runner);
   app::registerExample(cli, runner);
+  app::registerTetrahedralize(cli, runner);
 #ifdef ARAP_WITH_RENDER
   app::registerRender(cli, runner);
 #endif

@@ -17,6 +17,7 @@ void registerDeform(CLI::App& app, CommandRunner& runner);
 void registerCheck(CLI::App& app, CommandRunner& runner);
 void registerBench(CLI::App& app, CommandRunner& runner);
 void registerExample(CLI::App& app, CommandRunner& runner);
+void registerTetrahedralize(CLI::App& app, CommandRunner& runner);
 void registerRender(CLI::App& app, CommandRunner& runner);  // only in Vulkan builds
 void registerEdit(CLI::App& app, CommandRunner& runner);    // only in editor builds
 
