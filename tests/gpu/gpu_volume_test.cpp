@@ -1,0 +1,303 @@
+// The GPU local step on tetrahedral and planar models (issue 21) against the CPU step: the
+// elements energy (one rotation per tetrahedron or triangle), spokes over a tetrahedral mesh's
+// edges, and the planar fit (rotations about z) of every energy that has one.
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
+#include "arap/local_step.hpp"
+#include "arap/model.hpp"
+#include "arap/generate.hpp"
+#include "engine/gpu/gpu_local_step.hpp"
+#include "gpu/gpu_test_support.hpp"
+
+namespace {
+
+using arap::ArapModel;
+using arap::EnergyType;
+using arap::Positions;
+using arap::Rotations;
+using arap::WeightType;
+
+// ‖R_gpu − R_cpu‖_F per rotation, and ‖b_gpu − b_cpu‖ relative to the largest |b_i|.
+constexpr double kTolerance = 1e-5;
+// A float covariance carries a relative error of a few ε_float = 6e-8, which the closest
+// rotation amplifies by the fit's conditioning κ (see conditioning()). Above κ = 10 (in the
+// stretched mirror image, the tetrahedral spokes of some boundary vertices reach ~165), 1e-5 is
+// out of float's reach and a rotation's bound is this times κ.
+constexpr double kFloatAmplification = 1e-6;
+
+// The generated tetrahedral bar (nx × ny × nz cells of six tetrahedra) with every vertex moved
+// by up to `jitter` of the smallest cell side, so that no two elements have the same shape.
+arap::Mesh jitteredBar(int nx, int ny, int nz, double jitter, std::uint32_t seed = 3) {
+  arap::Mesh bar = arap::makeTetBar(nx, ny, nz);
+  const Eigen::Vector3d extent = bar.positions.colwise().maxCoeff() -
+                                 bar.positions.colwise().minCoeff();
+  const double cell = std::min({extent.x() / nx, extent.y() / ny, extent.z() / nz});
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-jitter * cell, jitter * cell);
+  for (Eigen::Index i = 0; i < bar.positions.rows(); ++i)
+    for (int c = 0; c < 3; ++c) bar.positions(i, c) += u(rng);
+  return bar;
+}
+
+// An (n+1)² grid of triangles in the plane z = `height`, its vertices jittered in the plane.
+arap::Mesh planarGrid(int n, double height, std::uint32_t seed = 5) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.2 / n, 0.2 / n);
+  arap::Mesh m;
+  const int side = n + 1;
+  m.positions.resize(side * side, 3);
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x)
+      m.positions.row(y * side + x) << double(x) / n + u(rng), double(y) / n + u(rng), height;
+  m.triangles.resize(2 * n * n, 3);
+  Eigen::Index f = 0;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const auto a = static_cast<std::uint32_t>(y * side + x), b = a + 1, c = a + side, d = c + 1;
+      m.triangles.row(f++) << a, b, d;
+      m.triangles.row(f++) << a, d, c;
+    }
+  return m;
+}
+
+Eigen::Vector3d centre(const Positions& p) {
+  return 0.5 * (p.colwise().minCoeff() + p.colwise().maxCoeff()).transpose();
+}
+
+// A twist about z growing along x, a bend and a stretch; in-plane when `planar`.
+Positions twisted(const Positions& rest, bool planar) {
+  const Eigen::Vector3d mid = centre(rest);
+  const double extent = (rest.colwise().maxCoeff() - rest.colwise().minCoeff()).maxCoeff();
+  Positions q(rest.rows(), 3);
+  for (Eigen::Index i = 0; i < rest.rows(); ++i) {
+    Eigen::Vector3d x = rest.row(i).transpose() - mid;
+    const double turn = 1.5 * x.x() / extent;
+    Eigen::Vector3d y = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * x;
+    y.x() *= 1.2;
+    if (planar)
+      y.y() += 0.4 * x.x() * x.x() / extent;
+    else
+      y = Eigen::AngleAxisd(x.z() / extent, Eigen::Vector3d::UnitX()) * y;
+    q.row(i) = (y + mid).transpose();
+  }
+  return q;
+}
+
+// The same rotated as a whole by `angle` about `axis`, plus normal noise of `noise`.
+Positions moved(const Positions& p, const Eigen::Vector3d& axis, double angle, double noise,
+                std::uint32_t seed = 11) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0, noise);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  Positions q = p * r.transpose();
+  if (noise > 0)
+    for (Eigen::Index i = 0; i < q.rows(); ++i)
+      for (int c = 0; c < 3; ++c) q(i, c) += g(rng);
+  return q;
+}
+
+// Σ |w| ‖e‖² over the energy's terms at `p`: the size of a float rounding of the energy.
+double energyScale(const ArapModel& model, const Positions& p) {
+  double s = 0;
+  const arap::ElementData& el = model.elements;
+  if (el.corners != 0) {
+    const int edges = el.edgesPerElement();
+    for (std::size_t t = 0; t < el.count(); ++t)
+      for (int k = 0; k < edges; ++k) {
+        const int* ab = el.corners == 4 ? arap::kTetEdges[k] : arap::kTriangleEdges[k];
+        const auto a = el.vertices[t * el.corners + ab[0]], b = el.vertices[t * el.corners + ab[1]];
+        s += std::abs(el.weights[t * edges + k]) * (p.row(a) - p.row(b)).squaredNorm();
+      }
+    return s;
+  }
+  const auto& topo = model.topology;
+  for (std::uint32_t i = 0; i < topo.vertexCount(); ++i)
+    for (std::uint32_t k = topo.offsets[i]; k < topo.offsets[i + 1]; ++k)
+      s += 3 * std::abs(model.edgeWeights[k]) * (p.row(i) - p.row(topo.neighbors[k])).squaredNorm();
+  return s;
+}
+
+// S_r = Σ w (p_a − p_b)(q_a − q_b)ᵀ of rotation r (element r, or vertex r's spokes), as the CPU
+// step forms it.
+Eigen::Matrix3d covariance(const ArapModel& model, const Positions& q, std::size_t r) {
+  const Positions& p = model.rest.positions;
+  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+  auto add = [&](std::uint32_t a, std::uint32_t b, double w) {
+    s += w * (p.row(a) - p.row(b)).transpose() * (q.row(a) - q.row(b));
+  };
+  const arap::ElementData& el = model.elements;
+  if (el.corners != 0) {
+    const int edges = el.edgesPerElement();
+    for (int k = 0; k < edges; ++k) {
+      const int* ab = el.corners == 4 ? arap::kTetEdges[k] : arap::kTriangleEdges[k];
+      add(el.vertices[r * el.corners + ab[0]], el.vertices[r * el.corners + ab[1]],
+          el.weights[r * edges + k]);
+    }
+    return s;
+  }
+  const auto& topo = model.topology;
+  const auto i = static_cast<std::uint32_t>(r);
+  for (std::uint32_t k = topo.offsets[i]; k < topo.offsets[i + 1]; ++k)
+    add(i, topo.neighbors[k], model.edgeWeights[k]);
+  return s;
+}
+
+// How much the closest rotation to S amplifies a relative perturbation of S: σ1 / (σ2 + σ3), or
+// σ1 / (σ2 − σ3) in the reflection case (det S < 0).
+double conditioning(const Eigen::Matrix3d& s) {
+  const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(s).singularValues();
+  const double gap = s.determinant() < 0 ? sv[1] - sv[2] : sv[1] + sv[2];
+  return gap > 0 ? sv[0] / gap : std::numeric_limits<double>::infinity();
+}
+
+struct Fits {
+  Positions rhs;
+  Rotations rotations;
+  double energy = 0;
+};
+
+Fits fitWith(arap::LocalStep& step, const Positions& current) {
+  Fits f;
+  step.fit(current, {&f.rhs, &f.rotations, &f.energy});
+  return f;
+}
+
+// GPU against CPU on the same sequence of poses, each step keeping its own warm starts.
+void expectAgreement(const ArapModel& model, arap::LocalStep& gpu, arap::LocalStep& cpu,
+                     const Positions& current, const std::string& what) {
+  const Fits c = fitWith(cpu, current), g = fitWith(gpu, current);
+  ASSERT_EQ(g.rotations.rows(), static_cast<Eigen::Index>(model.rotationCount())) << what;
+  ASSERT_EQ(c.rotations.rows(), g.rotations.rows()) << what;
+  ASSERT_EQ(g.rhs.rows(), c.rhs.rows()) << what;
+  // The rotations: within kTolerance, or kFloatAmplification κ_r where that is larger.
+  double rotation = 0, excess = 0, rhs = 0, rhsScale = 0, worstConditioning = 0, maxKappa = 0;
+  Eigen::Index worst = 0;
+  for (Eigen::Index r = 0; r < c.rotations.rows(); ++r) {
+    const double e = (g.rotations.row(r) - c.rotations.row(r)).norm();
+    const double kappa =
+        conditioning(covariance(model, current, static_cast<std::size_t>(r)));
+    rotation = std::max(rotation, e);
+    maxKappa = std::max(maxKappa, kappa);
+    const double over = e / std::max(kTolerance, kFloatAmplification * kappa);
+    if (over > excess) excess = over, worst = r, worstConditioning = kappa;
+  }
+  for (Eigen::Index i = 0; i < c.rhs.rows(); ++i) {
+    rhs = std::max(rhs, (g.rhs.row(i) - c.rhs.row(i)).norm());
+    rhsScale = std::max(rhsScale, c.rhs.row(i).norm());
+  }
+  EXPECT_LT(excess, 1.0) << what << ": rotation " << worst << ", conditioning "
+                         << worstConditioning;
+  EXPECT_LT(rhs, kTolerance * rhsScale) << what;
+  const double scale = energyScale(model, current);
+  EXPECT_NEAR(g.energy, c.energy, kTolerance * c.energy + 1e-6 * scale) << what;
+  std::printf("%-30s max |R_gpu - R_cpu|_F %.1e (max κ %.0f)  rhs %.1e  energy cpu %.6e gpu %.6e\n",
+              what.c_str(), rotation, maxKappa, rhs / std::max(rhsScale, 1e-300), c.energy,
+              g.energy);
+}
+
+class GpuVolumeTest : public test::GpuTest {
+ protected:
+  std::unique_ptr<engine::GpuLocalStep> makeStep(const ArapModel& model) {
+    auto step = engine::GpuLocalStep::create(context(), model);
+    EXPECT_TRUE(step.ok()) << (step.ok() ? "" : step.error().message);
+    return step.ok() ? std::move(step.value()) : nullptr;
+  }
+};
+
+// Rest, a rigid turn (all rotations equal), a smooth twist, a stretched mirror image and a noisy
+// turn, in that order: the warm starts carry from one to the next. The mirror puts every fit in
+// the reflection case; it is stretched unequally along the axes because a plain mirror image of
+// a nearly isotropic element or one-ring has two equally close rotations (σ2 = σ3), of which
+// float and double may pick either.
+void comparePoses(const ArapModel& model, arap::LocalStep& gpu, const std::string& name,
+                  bool planar) {
+  auto cpu = arap::makeCpuLocalStep(model);
+  const Positions& rest = model.rest.positions;
+  const Eigen::Vector3d axis = planar ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d(1, 2, 3);
+  const double diagonal = arap::boundingBoxDiagonal(rest);
+  const Positions mirror = rest * Eigen::Vector3d(1.6, -1, planar ? 1 : 0.6).asDiagonal();
+  expectAgreement(model, gpu, *cpu, rest, name + " rest");
+  expectAgreement(model, gpu, *cpu, moved(rest, axis, 2.0, 0), name + " turned");
+  expectAgreement(model, gpu, *cpu, twisted(rest, planar), name + " twisted");
+  expectAgreement(model, gpu, *cpu, mirror, name + " mirrored");
+  expectAgreement(model, gpu, *cpu, moved(twisted(rest, planar), axis, -1.0, 3e-3 * diagonal),
+                  name + " twisted, noisy");
+}
+
+TEST_F(GpuVolumeTest, TetrahedralElementsAgreeWithTheCpu) {
+  const ArapModel model =
+      arap::buildModel(jitteredBar(12, 4, 4, 0.15), WeightType::Cotan, EnergyType::Elements);
+  ASSERT_EQ(model.elements.corners, 4);
+  ASSERT_EQ(model.rotationCount(), 6u * 12 * 4 * 4);
+  auto gpu = makeStep(model);
+  ASSERT_TRUE(gpu);
+  comparePoses(model, *gpu, "tet elements", false);
+}
+
+// Spokes over a tetrahedral mesh's edges needs nothing of its own on the GPU: the model's
+// one-rings and volumetric weights take the surface's place.
+TEST_F(GpuVolumeTest, TetrahedralSpokesAgreeWithTheCpu) {
+  const ArapModel model =
+      arap::buildModel(jitteredBar(12, 4, 4, 0.15), WeightType::Cotan, EnergyType::Spokes);
+  ASSERT_EQ(model.rotationCount(), model.rest.vertexCount());
+  auto gpu = makeStep(model);
+  ASSERT_TRUE(gpu);
+  comparePoses(model, *gpu, "tet spokes", false);
+}
+
+// Surface triangles as elements (not planar): the three-corner variant of the element pass.
+TEST_F(GpuVolumeTest, TriangleElementsAgreeWithTheCpu) {
+  arap::Mesh surface = jitteredBar(8, 3, 3, 0.1);
+  surface.tetrahedra.resize(0, 4);  // its boundary alone: a closed, curved surface
+  const ArapModel model =
+      arap::buildModel(std::move(surface), WeightType::Cotan, EnergyType::Elements);
+  ASSERT_EQ(model.elements.corners, 3);
+  auto gpu = makeStep(model);
+  ASSERT_TRUE(gpu);
+  comparePoses(model, *gpu, "triangle elements", false);
+}
+
+class PlanarEnergies : public GpuVolumeTest, public ::testing::WithParamInterface<EnergyType> {};
+
+TEST_P(PlanarEnergies, AgreeWithTheCpuAndTurnAboutZ) {
+  const ArapModel model =
+      arap::buildModel(planarGrid(16, 0.5), WeightType::Cotan, GetParam(), arap::kDefaultSrAlpha,
+                       2);
+  ASSERT_EQ(model.dimension, 2);
+  auto gpu = makeStep(model);
+  ASSERT_TRUE(gpu);
+  const std::string name = "planar " + std::string(arap::toString(GetParam()));
+  comparePoses(model, *gpu, name, true);
+  // Lifted out of its plane, a pose still gets rotations about z only: a fit of the full 3×3
+  // covariance would tilt them.
+  auto cpu = arap::makeCpuLocalStep(model);
+  Positions lifted = twisted(model.rest.positions, true);
+  for (Eigen::Index i = 0; i < lifted.rows(); ++i)
+    lifted(i, 2) += 0.3 * lifted(i, 0) * lifted(i, 1);
+  expectAgreement(model, *gpu, *cpu, lifted, name + " lifted");
+  const Fits g = fitWith(*gpu, lifted);
+  double tilt = 0;
+  for (Eigen::Index r = 0; r < g.rotations.rows(); ++r)
+    tilt = std::max({tilt, std::abs(g.rotations(r, 8) - 1), std::abs(g.rotations(r, 2)),
+                     std::abs(g.rotations(r, 5)), std::abs(g.rotations(r, 6)),
+                     std::abs(g.rotations(r, 7))});
+  EXPECT_LT(tilt, 1e-6) << name;
+}
+
+std::string energyName(const ::testing::TestParamInfo<EnergyType>& param) {
+  return std::string(arap::toString(param.param));
+}
+
+INSTANTIATE_TEST_SUITE_P(Energies, PlanarEnergies,
+                         ::testing::Values(EnergyType::Spokes, EnergyType::SpokesAndRims,
+                                           EnergyType::Elements),
+                         energyName);
+
+}  // namespace
