@@ -216,18 +216,17 @@ class GpuVolumeTest : public test::GpuTest {
 // the reflection case; it is stretched unequally along the axes because a plain mirror image of
 // a nearly isotropic element or one-ring has two equally close rotations (σ2 = σ3), of which
 // float and double may pick either.
-void comparePoses(const ArapModel& model, arap::LocalStep& gpu, const std::string& name,
-                  bool planar) {
-  auto cpu = arap::makeCpuLocalStep(model);
+void comparePoses(const ArapModel& model, arap::LocalStep& gpu, arap::LocalStep& cpu,
+                  const std::string& name, bool planar) {
   const Positions& rest = model.rest.positions;
   const Eigen::Vector3d axis = planar ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d(1, 2, 3);
   const double diagonal = arap::boundingBoxDiagonal(rest);
   const Positions mirror = rest * Eigen::Vector3d(1.6, -1, planar ? 1 : 0.6).asDiagonal();
-  expectAgreement(model, gpu, *cpu, rest, name + " rest");
-  expectAgreement(model, gpu, *cpu, moved(rest, axis, 2.0, 0), name + " turned");
-  expectAgreement(model, gpu, *cpu, twisted(rest, planar), name + " twisted");
-  expectAgreement(model, gpu, *cpu, mirror, name + " mirrored");
-  expectAgreement(model, gpu, *cpu, moved(twisted(rest, planar), axis, -1.0, 3e-3 * diagonal),
+  expectAgreement(model, gpu, cpu, rest, name + " rest");
+  expectAgreement(model, gpu, cpu, moved(rest, axis, 2.0, 0), name + " turned");
+  expectAgreement(model, gpu, cpu, twisted(rest, planar), name + " twisted");
+  expectAgreement(model, gpu, cpu, mirror, name + " mirrored");
+  expectAgreement(model, gpu, cpu, moved(twisted(rest, planar), axis, -1.0, 3e-3 * diagonal),
                   name + " twisted, noisy");
 }
 
@@ -238,7 +237,7 @@ TEST_F(GpuVolumeTest, TetrahedralElementsAgreeWithTheCpu) {
   ASSERT_EQ(model.rotationCount(), 6u * 12 * 4 * 4);
   auto gpu = makeStep(model);
   ASSERT_TRUE(gpu);
-  comparePoses(model, *gpu, "tet elements", false);
+  comparePoses(model, *gpu, *arap::makeCpuLocalStep(model), "tet elements", false);
 }
 
 // Spokes over a tetrahedral mesh's edges needs nothing of its own on the GPU: the model's
@@ -249,7 +248,7 @@ TEST_F(GpuVolumeTest, TetrahedralSpokesAgreeWithTheCpu) {
   ASSERT_EQ(model.rotationCount(), model.rest.vertexCount());
   auto gpu = makeStep(model);
   ASSERT_TRUE(gpu);
-  comparePoses(model, *gpu, "tet spokes", false);
+  comparePoses(model, *gpu, *arap::makeCpuLocalStep(model), "tet spokes", false);
 }
 
 // Surface triangles as elements (not planar): the three-corner variant of the element pass.
@@ -261,7 +260,7 @@ TEST_F(GpuVolumeTest, TriangleElementsAgreeWithTheCpu) {
   ASSERT_EQ(model.elements.corners, 3);
   auto gpu = makeStep(model);
   ASSERT_TRUE(gpu);
-  comparePoses(model, *gpu, "triangle elements", false);
+  comparePoses(model, *gpu, *arap::makeCpuLocalStep(model), "triangle elements", false);
 }
 
 class PlanarEnergies : public GpuVolumeTest, public ::testing::WithParamInterface<EnergyType> {};
@@ -274,10 +273,11 @@ TEST_P(PlanarEnergies, AgreeWithTheCpuAndTurnAboutZ) {
   auto gpu = makeStep(model);
   ASSERT_TRUE(gpu);
   const std::string name = "planar " + std::string(arap::toString(GetParam()));
-  comparePoses(model, *gpu, name, true);
+  // sr_arap's fits depend on the last ones: one CPU step keeps the history the GPU step has.
+  auto cpu = arap::makeCpuLocalStep(model);
+  comparePoses(model, *gpu, *cpu, name, true);
   // Lifted out of its plane, a pose still gets rotations about z only: a fit of the full 3×3
   // covariance would tilt them.
-  auto cpu = arap::makeCpuLocalStep(model);
   Positions lifted = twisted(model.rest.positions, true);
   for (Eigen::Index i = 0; i < lifted.rows(); ++i)
     lifted(i, 2) += 0.3 * lifted(i, 0) * lifted(i, 1);
@@ -297,7 +297,7 @@ std::string energyName(const ::testing::TestParamInfo<EnergyType>& param) {
 
 INSTANTIATE_TEST_SUITE_P(Energies, PlanarEnergies,
                          ::testing::Values(EnergyType::Spokes, EnergyType::SpokesAndRims,
-                                           EnergyType::Elements),
+                                           EnergyType::SrArap, EnergyType::Elements),
                          energyName);
 
 }  // namespace
