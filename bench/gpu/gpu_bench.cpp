@@ -1,8 +1,10 @@
-// gpu_bench [MESH...] [--tube VERTICES] [--energy NAME] [--reps N] [--iterations N]: the local
-// step (cotan_clamped weights; spokes unless --energy says otherwise) on the GPU, on the CPU
-// (arap::makeCpuLocalStep, all cores) and as a scalar single-thread spokes loop, then whole
-// local/global iterations of the bend rule with each step. --tube adds a generated tube of about
-// that many vertices (e.g. 1000000). Prints JSON, milliseconds as medians over the repetitions.
+// gpu_bench [MESH...] [--tube VERTICES] [--tets TETRAHEDRA] [--energy NAME] [--reps N]
+// [--iterations N]: the local step (cotan_clamped weights; spokes unless --energy says
+// otherwise) on the GPU, on the CPU (arap::makeCpuLocalStep, all cores) and as a scalar
+// single-thread spokes loop, then whole local/global iterations of the bend rule with each step.
+// --tube adds a generated tube of about that many vertices (e.g. 1000000), --tets a generated
+// tetrahedral bar (arap::makeTetBar, 4k × k × k cells) of about that many tetrahedra. Prints
+// JSON, milliseconds as medians over the repetitions.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -161,6 +163,7 @@ int main(int argc, char** argv) {
   int reps = 20;
   int iterationCount = 10;
   long tubeVertices = 0;
+  long barTets = 0;
   arap::EnergyType energyType = arap::EnergyType::Spokes;
   for (int a = 1; a < argc; ++a) {
     std::string arg = argv[a];
@@ -170,6 +173,8 @@ int main(int argc, char** argv) {
       iterationCount = std::atoi(argv[++a]);
     } else if (arg == "--tube" && a + 1 < argc) {
       tubeVertices = std::atol(argv[++a]);
+    } else if (arg == "--tets" && a + 1 < argc) {
+      barTets = std::atol(argv[++a]);
     } else if (arg == "--energy" && a + 1 < argc) {
       auto parsed = arap::parseEnergyType(argv[++a]);
       if (!parsed) {
@@ -179,14 +184,14 @@ int main(int argc, char** argv) {
       energyType = *parsed;
     } else if (arg.rfind("--", 0) == 0) {
       std::fprintf(stderr,
-                   "usage: gpu_bench [MESH...] [--tube VERTICES] [--energy NAME] [--reps N] "
-                   "[--iterations N]\n");
+                   "usage: gpu_bench [MESH...] [--tube VERTICES] [--tets TETRAHEDRA] "
+                   "[--energy NAME] [--reps N] [--iterations N]\n");
       return 2;
     } else {
       meshes.push_back(arg);
     }
   }
-  if (meshes.empty() && tubeVertices == 0) {
+  if (meshes.empty() && tubeVertices == 0 && barTets == 0) {
     const std::filesystem::path shared = ARAP_SHARED_DIR;
     meshes = {(shared / "meshes/indorelax.obj").string(), (shared / "meshes/igea.obj").string()};
   }
@@ -202,12 +207,18 @@ int main(int argc, char** argv) {
   out["energy"] = arap::toString(energyType);
   out["weights"] = "cotan_clamped";
   out["repetitions"] = reps;
-  if (tubeVertices > 0) meshes.push_back("");  // "" stands for the generated tube
+  // "tube" and "tet bar" stand for the generated meshes.
+  if (tubeVertices > 0) meshes.push_back("tube");
+  if (barTets > 0) meshes.push_back("tet bar");
   for (const auto& path : meshes) {
     // A tube four times as long as it is round: (4s + 1) s vertices for s sides.
     const int sides = std::max(3, static_cast<int>(std::lround(std::sqrt(tubeVertices / 4.0))));
-    auto mesh = path.empty() ? arap::Result<arap::Mesh>(arap::makeTube(4 * sides, sides))
-                             : arap::readMesh(path);
+    // A bar of 4k × k × k cells, six tetrahedra each.
+    const int cells = std::max(1, static_cast<int>(std::lround(std::cbrt(barTets / 24.0))));
+    auto mesh = path == "tube"      ? arap::Result<arap::Mesh>(arap::makeTube(4 * sides, sides))
+                : path == "tet bar" ? arap::Result<arap::Mesh>(arap::makeTetBar(4 * cells, cells,
+                                                                                 cells))
+                                    : arap::readMesh(path);
     if (!mesh) {
       std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str());
       return 2;
@@ -277,9 +288,12 @@ int main(int argc, char** argv) {
     };
     using T = engine::GpuLocalStepTimings;
     nlohmann::json m;
-    m["mesh"] = path.empty() ? "tube" : std::filesystem::path(path).filename().string();
+    const bool generated = path == "tube" || path == "tet bar";
+    m["mesh"] = generated ? path : std::filesystem::path(path).filename().string();
     m["vertices"] = model.rest.vertexCount();
     m["faces"] = model.rest.faceCount();
+    m["tetrahedra"] = model.rest.tetCount();
+    m["rotations"] = model.rotationCount();
     m["local_step_ms"] = {{"gpu", gpuMs.wallMs},
                           {"gpu_with_energy", gpuEnergyMs.wallMs},
                           {"cpu", cpuMs.wallMs},
