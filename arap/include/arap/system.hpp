@@ -44,6 +44,13 @@ struct SolverOptions {
   /// dense, and BLAS pays off there. Measured on igea (2 cores, 4 and 8 partitions: leaves of
   /// 28k and 14k): cold factorization 1644 → 901 and 1388 → 961 ms.
   std::size_t leafSupernodalFrom = 10000;
+  /// Free vertices from which Auto factors L_ff whole supernodally (simplicial below):
+  /// measured on the bend benchmark (2 cores), simplicial factors 3–5× faster below.
+  std::size_t simplicialBelow = 40000;
+  /// Free vertices from which a whole factor's solve runs in two lanes (x and y, z) on the
+  /// pool: on igea (111k unknowns, 2 cores) 34 → 28 ms; on indorelax (11k) the hand-over costs
+  /// more than it saves.
+  std::size_t splitSolveFrom = 40000;
 
   static constexpr unsigned kMaxPartitions = 64;
   /// The partition count the budget gives (a power of two, 1 to kMaxPartitions).
