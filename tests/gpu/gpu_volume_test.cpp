@@ -7,11 +7,15 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
 #include "arap/local_step.hpp"
+#include "arap/mesh_io.hpp"
 #include "arap/model.hpp"
+#include "arap/scenario.hpp"
+#include "arap/test_support.hpp"
 #include "arap/generate.hpp"
 #include "engine/gpu/gpu_local_step.hpp"
 #include "gpu/gpu_test_support.hpp"
@@ -299,5 +303,48 @@ INSTANTIATE_TEST_SUITE_P(Energies, PlanarEnergies,
                          ::testing::Values(EnergyType::Spokes, EnergyType::SpokesAndRims,
                                            EnergyType::SrArap, EnergyType::Elements),
                          energyName);
+
+// `arap deform --backend gpu` on a tetrahedral scenario: the same pose as the CPU's after the
+// same plain iterations, within what a float local step moves it.
+TEST_F(GpuVolumeTest, CliDeformsATetrahedralScenarioOnTheGpuAsOnTheCpu) {
+  if (std::string(ARAP_CLI).empty()) GTEST_SKIP() << "built without the arap tool";
+  test::TempDir dir;
+  const arap::Mesh bar = jitteredBar(12, 3, 3, 0.1);
+  ASSERT_TRUE(arap::writeMesh(dir / "bar.mesh", bar).ok());
+  for (EnergyType energy : {EnergyType::Elements, EnergyType::Spokes}) {
+    arap::Scenario scenario = arap::makeBendScenario(bar);
+    scenario.name = "bar";
+    scenario.mesh = "bar.mesh";
+    scenario.energy = energy;
+    const std::string json = (dir / "bar.json").string();
+    test::writeText(json, arap::toJson(scenario));
+    arap::Mesh poses[2];
+    for (int gpu = 0; gpu < 2; ++gpu) {
+      // OBJ: every vertex, and the boundary surface.
+      const std::string out = (dir / (gpu ? "gpu.obj" : "cpu.obj")).string();
+      const std::string report = (dir / "report.json").string();
+      const auto r = test::runCli("deform '" + json + "' --iterations 30 --tolerance 0 --accel none" +
+                                  " --backend " + (gpu ? "gpu" : "cpu") + " -o '" + out +
+                                  "' --report '" + report + "'");
+      ASSERT_EQ(r.status, 0) << r.err;
+      const auto said = nlohmann::json::parse(test::readText(report));
+      EXPECT_EQ(said["backend"], gpu ? "gpu" : "cpu");
+      EXPECT_EQ(said["energy_type"], arap::toString(energy));
+      auto read = arap::readMesh(out);
+      ASSERT_TRUE(read.ok()) << read.error().message;
+      poses[gpu] = std::move(read.value());
+    }
+    ASSERT_EQ(poses[0].vertexCount(), bar.vertexCount());
+    ASSERT_EQ(poses[1].vertexCount(), bar.vertexCount());
+    const Positions &cpu = poses[0].positions, &gpu = poses[1].positions;
+    const double moved = (cpu - bar.positions).rowwise().norm().maxCoeff();
+    const double apart = (gpu - cpu).rowwise().norm().maxCoeff();
+    const double diagonal = arap::boundingBoxDiagonal(cpu);
+    EXPECT_GT(moved, 0.05 * diagonal) << "the bend moved the handle";
+    EXPECT_LT(apart, 1e-5 * diagonal) << arap::toString(energy);
+    std::printf("tet bar %s, 30 iterations: max |x_gpu - x_cpu| %.1e of the diagonal\n",
+                std::string(arap::toString(energy)).c_str(), apart / diagonal);
+  }
+}
 
 }  // namespace
