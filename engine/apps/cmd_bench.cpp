@@ -159,8 +159,15 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
   const arap::Scenario bend = makeBendScenario(mesh);
   // A second constrained set for refactorization: the same rule over 15 % of the long axis.
   const arap::Scenario wider = makeBendScenario(mesh, 0.15);
+  // The bend keeps a planar mesh in its plane (its axis is then z), so such a mesh is solved
+  // in 2D, as a scenario without "dimension" would be.
+  arap::Scenario asked = bend;
+  asked.energy = energy;
+  auto dimension = arap::resolveDimension(asked, mesh);
+  if (!dimension) return arap::makeError(name + ": " + dimension.error().message);
   auto start = std::chrono::steady_clock::now();
-  const arap::ArapModel model = arap::buildModel(std::move(mesh), weights, energy);
+  const arap::ArapModel model = arap::buildModel(std::move(mesh), weights, energy,
+                                                 arap::kDefaultSrAlpha, *dimension);
   const double modelMs = msSince(start);
   auto choice = makeLocalStep(backend, model);
   if (!choice) return choice.error();
@@ -215,9 +222,10 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                    {"none", timeToEnergy(plain, factorizeMs, goal)},
                    {"anderson", timeToEnergy(accelerated, factorizeMs, goal)}};
   }
-  const bool useMultires = multires == arap::MultiresMode::On ||
-                           (multires == arap::MultiresMode::Auto &&
-                            model.rest.vertexCount() >= arap::kMultiresAutoVertices);
+  const bool useMultires = arap::multiresRefusal(model).empty() &&
+                           (multires == arap::MultiresMode::On ||
+                            (multires == arap::MultiresMode::Auto &&
+                             model.rest.vertexCount() >= arap::kMultiresAutoVertices));
   nlohmann::json multiresFigures = nullptr;
   if (useMultires)
     multiresFigures =
@@ -225,6 +233,8 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
   return nlohmann::json{{"mesh", name},
                         {"vertices", model.rest.vertexCount()},
                         {"faces", model.rest.faceCount()},
+                        {"tetrahedra", model.rest.tetCount()},
+                        {"dimension", model.dimension},
                         {"free_vertices", system->freeCount()},
                         {"weights", std::string(arap::toString(weights))},
                         {"energy_type", std::string(arap::toString(energy))},

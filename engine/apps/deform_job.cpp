@@ -29,13 +29,17 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
     return arap::makeError(options.scenarioPath.string() + ": " + valid.error().message);
   if (auto targets = scenario->constraints.validateTargets(mesh->positions); !targets)
     return arap::makeError(options.scenarioPath.string() + ": " + targets.error().message);
+  auto dimension = arap::resolveDimension(*scenario, *mesh);
+  if (!dimension)
+    return arap::makeError(options.scenarioPath.string() + ": " + dimension.error().message);
 
   loading.reset();
   DeformResult result;
   result.scenario = std::move(*scenario);
   result.meshPath = *meshPath;
-  result.model = std::make_unique<arap::ArapModel>(arap::buildModel(
-      std::move(*mesh), result.scenario.weights, result.scenario.energy, result.scenario.srAlpha));
+  result.model = std::make_unique<arap::ArapModel>(
+      arap::buildModel(std::move(*mesh), result.scenario.weights, result.scenario.energy,
+                       result.scenario.srAlpha, *dimension));
   const arap::ArapModel& model = *result.model;
 
   // The system first: a refused system is the likeliest bad input, and needs no device.
@@ -62,8 +66,9 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   // which then iterates the fine level by the usual rule. Their setup counts as factorization.
   const std::size_t n = model.rest.vertexCount();
   const double fineSetupMs = result.factorizeMs;
+  const std::string refusal = arap::multiresRefusal(model);
   const bool wantMultires =
-      options.iterations != 0 &&
+      options.iterations != 0 && refusal.empty() &&
       (options.multires == arap::MultiresMode::On ||
        (options.multires == arap::MultiresMode::Auto && n >= arap::kMultiresAutoVertices));
   std::optional<arap::Positions> start;
@@ -87,6 +92,8 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
     if (!coarse.note().empty()) result.multiresReason += " (" + coarse.note() + ")";
   } else {
     result.multiresReason = options.multires == arap::MultiresMode::Off ? "off"
+                            : !refusal.empty()
+                                ? std::string(arap::toString(options.multires)) + ": " + refusal
                             : options.iterations == 0
                                 ? std::string(arap::toString(options.multires)) + ": no iterations"
                                 : "auto: " + std::to_string(n) + " vertices, below " +

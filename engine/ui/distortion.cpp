@@ -11,14 +11,42 @@ Eigen::Vector3d row(const arap::Positions& p, std::uint32_t v) {
   return p.row(Eigen::Index(v)).transpose();
 }
 
+using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+
+// The elements energy has one rotation per element: each element's energy is shared equally by
+// its corners.
+std::vector<double> elementVertexEnergies(const arap::ArapModel& model,
+                                          const arap::Rotations& rotations,
+                                          const arap::Positions& pose) {
+  const arap::ElementData& el = model.elements;
+  const arap::Positions& p = model.rest.positions;
+  const int edges = el.edgesPerElement();
+  const auto& local = el.corners == 4 ? arap::kTetEdges : arap::kTriangleEdges;
+  std::vector<double> out(model.rest.vertexCount(), 0.0);
+  for (std::size_t t = 0; t < el.count() && Eigen::Index(t) < rotations.rows(); ++t) {
+    const Eigen::Map<const RowMat3> r(rotations.data() + 9 * t);
+    const std::uint32_t* v = el.vertices.data() + t * el.corners;
+    double e = 0;
+    for (int k = 0; k < edges; ++k) {
+      const std::uint32_t a = v[local[k][0]], b = v[local[k][1]];
+      e += el.weights[t * edges + k] *
+           ((row(pose, a) - row(pose, b)) - r * (row(p, a) - row(p, b))).squaredNorm();
+    }
+    for (int c = 0; c < el.corners; ++c) out[v[c]] += e / el.corners;
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<double> vertexEnergies(const arap::ArapModel& model, arap::LocalStep& step,
                                    const arap::Positions& pose) {
   const std::size_t n = model.rest.vertexCount();
   arap::Positions rhs(Eigen::Index(n), 3);
-  arap::Rotations rotations(Eigen::Index(n), 9);
+  arap::Rotations rotations(Eigen::Index(model.rotationCount()), 9);
   step.fit(pose, {&rhs, &rotations, nullptr});
+  if (model.elements.corners != 0) return elementVertexEnergies(model, rotations, pose);
+  if (std::size_t(rotations.rows()) < n) return std::vector<double>(n, 0.0);
   const arap::Topology& t = model.topology;
   const arap::Positions& p = model.rest.positions;
   std::vector<double> out(n, 0.0);

@@ -13,12 +13,13 @@
 
 namespace arap {
 
-/// #V by 9: R_i row-major (R(r, c) at column 3r + c).
+/// rotationCount() by 9 (#V, or #E for the elements energy): R row-major (R(r, c) at column
+/// 3r + c).
 using Rotations = Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::RowMajor>;
 
 struct FitRequest {
   Positions* rhs = nullptr;        // optional: b_i, #V by 3
-  Rotations* rotations = nullptr;  // optional: R_i
+  Rotations* rotations = nullptr;  // optional: R_i (model.rotationCount() rows)
   double* energy = nullptr;        // optional: E(current, R(current))
 };
 
@@ -30,6 +31,7 @@ class LocalStep {
   /// Fits R_i to `current` (#V by 3) and writes what `out` asks for.
   ///   spokes:          b_i = Σ_j w_ij/2 (R_i + R_j)(p_i − p_j)
   ///   spokes_and_rims: b_i = Σ_{f∋i} Σ_{j∈f, j≠i} c^f_ij/3 (R_a + R_b + R_c)(p_i − p_j)
+  ///   elements:        b_i = Σ_{t∋i} Σ_{j∈t, j≠i} c^t_ij R_t (p_i − p_j), one R_t per element
   /// where p are rest positions and a, b, c the corners of f.
   virtual void fit(const Positions& current, const FitRequest& out) = 0;
   /// The unit round-off of the arithmetic the step computes in (double: 2.2e-16, float:
@@ -59,6 +61,12 @@ Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& covariance, Eigen::Matrix
 /// covariance is degenerate (rank ≤ 1, or a reflection with two equal small singular values).
 /// Returns the rotation; `guess` receives it.
 Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& covariance, Eigen::Quaterniond& guess);
+
+/// Closest rotation about z to the xy block of S (planar models): the angle maximising
+/// tr(R S), θ = atan2(S01 − S10, S00 + S11), as a 3×3 with R(2,2) = 1 and zero z row and column.
+/// The same as the 2×2 polar decomposition with its reflection removed (libigl's
+/// fit_rotations_planar), in closed form.
+Eigen::Matrix3d planarRotation(const Eigen::Matrix3d& covariance);
 
 /// E(current) with rotations refit from `current` (the energy reported beside a result).
 double arapEnergy(const ArapModel& model, const Positions& current);

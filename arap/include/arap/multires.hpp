@@ -38,6 +38,11 @@ std::string_view toString(MultiresMode mode);
 /// thousands of iterations (see the README's multiresolution figures).
 inline constexpr std::size_t kMultiresAutoVertices = 30000;
 
+/// Why the hierarchy cannot serve this model (empty when it can): its simplifier and
+/// prolongation know triangle surfaces with one rotation per vertex in 3D, not tetrahedral
+/// meshes, the elements energy or planar models. Hierarchy::build keeps only the fine level then.
+std::string multiresRefusal(const ArapModel& model);
+
 struct HierarchyOptions {
   double ratio = 4.0;           // each level about this many times coarser than the last
   std::size_t coarsest = 3000;  // no level below about this many vertices

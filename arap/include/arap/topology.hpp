@@ -15,6 +15,7 @@ struct Topology {
   // read from either end.
   std::vector<std::uint32_t> reverse;  // offsets[#V]
   // Faces around a vertex: faces incident to i are faceIds[faceOffsets[i] .. faceOffsets[i+1]).
+  // For a volume these are its boundary triangles (what the renderer's normals read).
   std::vector<std::uint32_t> faceOffsets;  // #V + 1
   std::vector<std::uint32_t> faceIds;      // 3 #F
   // Connected components through edges; an isolated vertex is its own component.
@@ -29,5 +30,9 @@ struct Topology {
 
 /// Builds the CSR arrays. Triangles must index vertices below `vertexCount`.
 Topology buildTopology(std::size_t vertexCount, const Triangles& triangles);
+/// For a volume: one-rings (and components) from the tetrahedra's edges, faces from `triangles`
+/// (its boundary surface). With no tetrahedra, the same as above.
+Topology buildTopology(std::size_t vertexCount, const Triangles& triangles,
+                       const Tetrahedra& tetrahedra);
 
 }  // namespace arap

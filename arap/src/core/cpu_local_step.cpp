@@ -5,6 +5,10 @@
 //      (warm-started from the vertex's last rotation, see closestRotationNear) and E_i;
 //   2. per vertex: b_i = ½ (R_i Σ_j w_ij e_ij + Σ_j R_j w_ij e_ij), gathering the neighbours'
 //      rotations of pass 1.
+// The elements energy (one rotation per tetrahedron or triangle) runs pass 1 over the elements
+// and pass 2 over the vertices, each gathering the rotations of the elements around it through
+// the vertex-to-element CSR, so that no two threads write the same row. A planar model
+// (dimension 2) fits every rotation about z (planarRotation), whichever the energy.
 // Rest edges are recomputed from the rest positions rather than stored per entry: inside an
 // iteration the solve streams the factor (70 MB at igea, 134k vertices) through the last-level
 // cache, so what the local step reads comes from memory, and a stored edge per one-ring entry
@@ -49,7 +53,11 @@ class CpuLocalStep final : public LocalStep {
       for (std::uint32_t e = t.offsets[i]; e < t.offsets[i + 1]; ++e)
         weightedEdgeSum_[i] += model.edgeWeights[e] * (row(model.rest.positions, i) -
                                                        row(model.rest.positions, t.neighbors[e]));
-    guesses_.assign(n, Eigen::Quaterniond::Identity());
+    guesses_.assign(model.rotationCount(), Eigen::Quaterniond::Identity());
+    planar_ = model.dimension == 2;
+    // spokes_and_rims needs the per-face weights, which a volume's model does not have (such a
+    // model is refused before it gets here; this keeps a stray one in bounds).
+    rims_ = model.energyType == EnergyType::SpokesAndRims && !model.cornerWeights.empty();
     if (model.energyType == EnergyType::SrArap) {
       previous_.resize(static_cast<Eigen::Index>(n), 9);
       for (std::size_t i = 0; i < n; ++i)
@@ -60,10 +68,11 @@ class CpuLocalStep final : public LocalStep {
   std::string name() const override { return "cpu"; }
 
   void fit(const Positions& current, const FitRequest& out) override {
+    if (model_.elements.corners != 0) return fitElements(current, out);
     const auto n = static_cast<std::int64_t>(model_.rest.vertexCount());
     Rotations& rot = out.rotations ? *out.rotations : scratch_;
     rot.resize(n, 9);
-    const bool rims = model_.energyType == EnergyType::SpokesAndRims;
+    const bool rims = rims_;
     const bool smooth = model_.energyType == EnergyType::SrArap;
     const bool wantEnergy = out.energy != nullptr;
     if (out.rhs) out.rhs->resize(n, 3);
@@ -77,7 +86,7 @@ class CpuLocalStep final : public LocalStep {
         const auto v = static_cast<std::uint32_t>(i);
         Mat3 s = rims ? rimsCovariance(v, current) : spokesCovariance(v, current);
         if (smooth) s += smoothingCovariance(v);
-        const Mat3 r = closestRotationNear(s, guesses_[v]);
+        const Mat3 r = fitRotation(s, guesses_[v]);
         Eigen::Map<RowMat3>(rot.data() + 9 * i) = r;
         if (wantEnergy) energy += rims ? rimsEnergy(v, current, r) : spokesEnergy(v, current, r);
       }
@@ -105,6 +114,88 @@ class CpuLocalStep final : public LocalStep {
   }
 
  private:
+  Mat3 fitRotation(const Mat3& s, Eigen::Quaterniond& guess) const {
+    return planar_ ? planarRotation(s) : closestRotationNear(s, guess);
+  }
+
+  // Elements (libigl's ARAP_ENERGY_TYPE_ELEMENTS): pass 1 per element (covariance, rotation,
+  // energy), pass 2 per vertex (the right-hand side).
+  void fitElements(const Positions& current, const FitRequest& out) {
+    const ElementData& el = model_.elements;
+    const auto m = static_cast<std::int64_t>(el.count());
+    const auto n = static_cast<std::int64_t>(model_.rest.vertexCount());
+    Rotations& rot = out.rotations ? *out.rotations : scratch_;
+    rot.resize(m, 9);
+    const bool wantEnergy = out.energy != nullptr;
+    chunkEnergy_.assign(static_cast<std::size_t>((m + kChunk - 1) / kChunk), 0.0);
+    forChunks(m, [&](std::int64_t begin, std::int64_t end) {
+      double energy = 0;
+      for (std::int64_t t = begin; t < end; ++t) {
+        const auto e = static_cast<std::uint32_t>(t);
+        const Mat3 r = fitRotation(elementCovariance(e, current), guesses_[e]);
+        Eigen::Map<RowMat3>(rot.data() + 9 * t) = r;
+        if (wantEnergy) energy += elementEnergy(e, current, r);
+      }
+      chunkEnergy_[static_cast<std::size_t>(begin / kChunk)] = energy;
+    });
+    if (out.rhs) {
+      out.rhs->resize(n, 3);
+      forChunks(n, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t i = begin; i < end; ++i)
+          Eigen::Map<Vec3>(out.rhs->data() + 3 * i) =
+              elementRhs(static_cast<std::uint32_t>(i), rot);
+      });
+    }
+    if (out.energy) {
+      double energy = 0;
+      for (double e : chunkEnergy_) energy += e;
+      *out.energy = energy;
+    }
+  }
+  // Calls f(a, b, c) for every edge (a, b) of element t (local edge order) with its weight.
+  template <class F>
+  void forEachElementEdge(std::uint32_t t, F&& f) const {
+    const ElementData& el = model_.elements;
+    const int edges = el.edgesPerElement();
+    const auto& local = el.corners == 4 ? kTetEdges : kTriangleEdges;
+    const std::uint32_t* v = el.vertices.data() + static_cast<std::size_t>(t) * el.corners;
+    const double* w = el.weights.data() + static_cast<std::size_t>(t) * edges;
+    for (int k = 0; k < edges; ++k) f(v[local[k][0]], v[local[k][1]], w[k]);
+  }
+  // S_t = Σ_{ij∈t} c^t_ij e_ij d_ijᵀ.
+  Mat3 elementCovariance(std::uint32_t t, const Positions& cur) const {
+    const Positions& p = model_.rest.positions;
+    Mat3 s = Mat3::Zero();
+    forEachElementEdge(t, [&](std::uint32_t a, std::uint32_t b, double w) {
+      s.noalias() += (w * (row(p, a) - row(p, b))) * (row(cur, a) - row(cur, b)).transpose();
+    });
+    return s;
+  }
+  double elementEnergy(std::uint32_t t, const Positions& cur, const Mat3& r) const {
+    const Positions& p = model_.rest.positions;
+    double e = 0;
+    forEachElementEdge(t, [&](std::uint32_t a, std::uint32_t b, double w) {
+      e += w * ((row(cur, a) - row(cur, b)) - r * (row(p, a) - row(p, b))).squaredNorm();
+    });
+    return e;
+  }
+  // b_i = Σ_{t∋i} Σ_{j∈t, j≠i} c^t_ij R_t (p_i − p_j).
+  Vec3 elementRhs(std::uint32_t i, const Rotations& rot) const {
+    const ElementData& el = model_.elements;
+    const Positions& p = model_.rest.positions;
+    Vec3 b = Vec3::Zero();
+    for (std::uint32_t k = el.offsets[i]; k < el.offsets[i + 1]; ++k) {
+      const std::uint32_t t = el.ids[k];
+      Vec3 sum = Vec3::Zero();
+      forEachElementEdge(t, [&](std::uint32_t a, std::uint32_t c, double w) {
+        if (a == i) sum += w * (row(p, i) - row(p, c));
+        if (c == i) sum += w * (row(p, i) - row(p, a));
+      });
+      b.noalias() += rotationAt(rot, t) * sum;
+    }
+    return b;
+  }
+
   // Spokes (Sorkine & Alexa 2007, eq. 5 and 9), written on scalars over the flat arrays: this
   // is the inner loop of every iteration (Eigen's 3×3 expressions here took twice the
   // instructions).
@@ -240,8 +331,10 @@ class CpuLocalStep final : public LocalStep {
 
   const ArapModel& model_;
   std::vector<Vec3> weightedEdgeSum_;        // #V: Σ_j w_ij e_ij
-  std::vector<Eigen::Quaterniond> guesses_;  // #V: each vertex's last rotation
-  Rotations previous_;                       // sr_arap: the last fit's rotations (#V by 9)
+  std::vector<Eigen::Quaterniond> guesses_;  // rotationCount(): each rotation's last fit
+  bool planar_ = false;                      // dimension 2: rotations about z
+  bool rims_ = false;
+  Rotations previous_;  // sr_arap: the last fit's rotations (#V by 9)
   Rotations scratch_;
   std::vector<double> chunkEnergy_;
 };

@@ -105,11 +105,15 @@ void Deformer::ensureFit(double& ms) {
 
 void Deformer::scatter(const FreeVectors& free) {
   const auto& vertices = system_->freeVertices();
+  // A planar model's z is its plane's, exactly: the solve would give it only to round-off, and
+  // an extrapolation (whose coefficients sum to 1 only to round-off) likewise.
+  const bool planar = model_.dimension == 2;
+  const double plane = planar ? model_.rest.positions(0, 2) : 0.0;
   for (std::size_t k = 0; k < vertices.size(); ++k) {
     double* p = positions_.data() + 3 * static_cast<std::size_t>(vertices[k]);
     p[0] = free(k, 0);
     p[1] = free(k, 1);
-    p[2] = free(k, 2);
+    p[2] = planar ? plane : free(k, 2);
   }
 }
 
@@ -133,6 +137,7 @@ void Deformer::solvePlain(IterationStats& stats) {
     b_(k, 2) = r[2] - constrained_(k, 2);
   }
   system_->solve(b_, image_);
+  if (model_.dimension == 2) image_.col(2).setConstant(model_.rest.positions(0, 2));
   stats.globalMs += msSince(phase);
   stats.residual =
       std::sqrt((image_ - free_).squaredNorm() / static_cast<double>(vertices.size())) / diagonal_;

@@ -116,11 +116,19 @@ std::string_view toString(MultiresMode mode) {
   return "?";
 }
 
+std::string multiresRefusal(const ArapModel& model) {
+  if (model.rest.isVolume()) return "not for tetrahedral meshes";
+  if (model.energyType == EnergyType::Elements) return "not for the elements energy";
+  if (model.dimension == 2) return "not for planar (dimension 2) models";
+  return {};
+}
+
 std::shared_ptr<const Hierarchy> Hierarchy::build(const ArapModel& fine,
                                                   const HierarchyOptions& options) {
   trace::Scope span("hierarchy", "setup");
   std::shared_ptr<Hierarchy> h(new Hierarchy(fine));
   h->levels_.emplace_back();  // level 0: the fine model itself
+  if (!multiresRefusal(fine).empty()) return h;
   const double ratio = std::max(options.ratio, 1.5);
   const std::size_t coarsest = std::max<std::size_t>(options.coarsest, 16);
   for (;;) {

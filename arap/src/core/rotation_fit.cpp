@@ -96,6 +96,17 @@ Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& s, Eigen::Matrix3d& basis
   return vs * u.transpose();
 }
 
+Eigen::Matrix3d planarRotation(const Eigen::Matrix3d& s) {
+  // tr(R S) = cos θ (S00 + S11) + sin θ (S01 − S10) for R the rotation by θ about z.
+  const double a = s(0, 0) + s(1, 1), b = s(0, 1) - s(1, 0);
+  const double r = std::hypot(a, b);
+  Eigen::Matrix3d out = Eigen::Matrix3d::Identity();
+  if (!(r > 0)) return out;  // no preferred angle: keep the identity
+  const double c = a / r, sn = b / r;
+  out(0, 0) = c, out(0, 1) = -sn, out(1, 0) = sn, out(1, 1) = c;
+  return out;
+}
+
 Eigen::Matrix3d closestRotationNear(const Eigen::Matrix3d& s, Eigen::Quaterniond& guess) {
   // f(R) = tr(R S). With R = R₀ exp([ω]×) and N = S R₀:
   //   f ≈ tr N + h·ω − ½ ωᵀ H ω,  h = (N₂₃ − N₃₂, N₃₁ − N₁₃, N₁₂ − N₂₁),  H = tr(N) I − sym(N),

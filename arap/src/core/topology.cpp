@@ -25,32 +25,25 @@ std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t v) {
   return v;
 }
 
-}  // namespace
-
-Topology buildTopology(std::size_t vertexCount, const Triangles& triangles) {
-  const auto n = static_cast<std::uint32_t>(vertexCount);
-  const auto m = static_cast<std::size_t>(triangles.rows());
-  Topology t;
-
-  // Each corner contributes its two other corners as neighbours; duplicates are removed below.
+// One-rings from cells of `Corners` vertices (#cells × Corners, row-major): every other corner of
+// a cell is a neighbour, which for triangles is the edges and for tetrahedra the six edges too.
+template <int Corners>
+void buildOneRings(std::uint32_t n, const std::uint32_t* cells, std::size_t m, Topology& t) {
   std::vector<std::uint32_t> count(n + 1, 0);
-  for (std::size_t f = 0; f < m; ++f)
-    for (int k = 0; k < 3; ++k) {
-      assert(triangles(f, k) < n);
-      count[triangles(f, k)] += 2;
-    }
+  for (std::size_t c = 0; c < m * Corners; ++c) {
+    assert(cells[c] < n);
+    count[cells[c]] += Corners - 1;
+  }
   std::vector<std::uint32_t> start(n + 1, 0);
   for (std::uint32_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
   std::vector<std::uint32_t> raw(start[n]);
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
   for (std::size_t f = 0; f < m; ++f)
-    for (int k = 0; k < 3; ++k) {
-      std::uint32_t a = triangles(f, k), b = triangles(f, (k + 1) % 3),
-                    c = triangles(f, (k + 2) % 3);
-      raw[fill[a]++] = b;
-      raw[fill[a]++] = c;
-    }
+    for (int k = 0; k < Corners; ++k)
+      for (int o = 1; o < Corners; ++o)
+        raw[fill[cells[Corners * f + k]]++] = cells[Corners * f + (k + o) % Corners];
 
+  // Duplicates (an edge shared by several cells) are removed here.
   t.offsets.assign(n + 1, 0);
   t.neighbors.reserve(raw.size() / 2 + n);
   for (std::uint32_t i = 0; i < n; ++i) {
@@ -59,10 +52,27 @@ Topology buildTopology(std::size_t vertexCount, const Triangles& triangles) {
     std::sort(begin, end);
     end = std::unique(begin, end);
     for (auto it = begin; it != end; ++it)
-      if (*it != i) t.neighbors.push_back(*it);  // a degenerate face may repeat a vertex
+      if (*it != i) t.neighbors.push_back(*it);  // a degenerate cell may repeat a vertex
     t.offsets[i + 1] = static_cast<std::uint32_t>(t.neighbors.size());
   }
   t.neighbors.shrink_to_fit();
+}
+
+}  // namespace
+
+Topology buildTopology(std::size_t vertexCount, const Triangles& triangles) {
+  return buildTopology(vertexCount, triangles, Tetrahedra());
+}
+
+Topology buildTopology(std::size_t vertexCount, const Triangles& triangles,
+                       const Tetrahedra& tetrahedra) {
+  const auto n = static_cast<std::uint32_t>(vertexCount);
+  const auto m = static_cast<std::size_t>(triangles.rows());
+  Topology t;
+  if (tetrahedra.rows() > 0)
+    buildOneRings<4>(n, tetrahedra.data(), static_cast<std::size_t>(tetrahedra.rows()), t);
+  else
+    buildOneRings<3>(n, triangles.data(), m, t);
 
   t.reverse.resize(t.neighbors.size());
   for (std::uint32_t i = 0; i < n; ++i)

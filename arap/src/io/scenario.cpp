@@ -93,12 +93,18 @@ Scenario parse(const json& doc) {
   if (auto* e = member(doc, "energy")) {
     auto type = e->is_string() ? parseEnergyType(e->get<std::string>()) : std::nullopt;
     if (!type)
-      throw Bad{"unknown energy " + describe(*e) + " (spokes, spokes_and_rims or sr_arap)"};
+      throw Bad{"unknown energy " + describe(*e) +
+                " (spokes, spokes_and_rims, sr_arap or elements)"};
     s.energy = *type;
   }
   if (auto* a = member(doc, "sr_alpha")) {
     s.srAlpha = number(*a, "sr_alpha");
     if (s.srAlpha < 0) throw Bad{"sr_alpha must be ≥ 0"};
+  }
+  if (auto* d = member(doc, "dimension")) {
+    if (!d->is_number_integer() || (d->get<long long>() != 2 && d->get<long long>() != 3))
+      throw Bad{"dimension must be 2 or 3, not " + describe(*d)};
+    s.dimension = static_cast<int>(d->get<long long>());
   }
   if (auto* w = member(doc, "weights")) {
     auto type = w->is_string() ? parseWeightType(w->get<std::string>()) : std::nullopt;
@@ -173,6 +179,28 @@ Result<Scenario> parseScenario(std::string_view text, const std::string& source)
   }
 }
 
+Result<int> resolveDimension(const Scenario& s, const Mesh& mesh) {
+  const int dimension = s.dimension != 0 ? s.dimension : isPlanar(mesh) ? 2 : 3;
+  if (std::string why = checkModelOptions(mesh, s.energy, dimension); !why.empty())
+    return makeError(why);
+  if (dimension != 2) return dimension;
+  // A planar model's rotations are about z and its pose stays in the plane, so the targets
+  // must stay there too.
+  for (std::size_t g = 0; g < s.constraints.handles.size(); ++g) {
+    const RigidTransform& t = s.constraints.handles[g].transform;
+    const std::string at = "handles[" + std::to_string(g) + "]";
+    if (t.translate.z() != 0)
+      return makeError(at +
+                       ".translate moves out of the plane of a planar (dimension 2) "
+                       "scenario: its z must be 0");
+    if (t.degrees != 0 && (t.axis.x() != 0 || t.axis.y() != 0))
+      return makeError(at +
+                       ".rotate turns out of the plane of a planar (dimension 2) "
+                       "scenario: its axis must be ±z");
+  }
+  return dimension;
+}
+
 Result<Scenario> loadScenario(const std::filesystem::path& path) {
   Result<std::string> text = readRegularFile(path, kMaxScenarioBytes);
   if (!text) return text.error();
@@ -189,6 +217,7 @@ std::string toJson(const Scenario& s) {
               {"handles", json::array()},
               {"iterations", s.iterations}};
   if (s.energy == EnergyType::SrArap) doc["sr_alpha"] = s.srAlpha;
+  if (s.dimension != 0) doc["dimension"] = s.dimension;
   for (const auto& h : s.constraints.handles)
     doc["handles"].push_back({{"vertices", h.vertices},
                               {"translate", v3(h.transform.translate)},
