@@ -54,9 +54,11 @@ SparsityImage patternOf(const cholmod_factor& f) {
 // supernodal factors solve through BLAS calls on each supernode, which for three right-hand
 // sides cost more than they save (measured on igea, 134k vertices: the simplicial solve of the
 // same factor is about twice as fast), so the supernodal factorization's speed is kept and the
-// factor converted once (an O(nnz) copy).
+// factor converted once (an O(nnz) copy). `accept`, when given, judges the analysis's
+// permutation before the numeric factorization: a null factor where it says no.
 Result<cholmod_factor*> factorLower(const LowerColumns& a, std::vector<std::int32_t>& order,
-                                    bool supernodal, cholmod_common& common) {
+                                    bool supernodal, cholmod_common& common,
+                                    const std::function<bool(const int* perm)>& accept) {
   common.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
   common.final_asis = 0;
   common.final_super = 0;
@@ -70,6 +72,10 @@ Result<cholmod_factor*> factorLower(const LowerColumns& a, std::vector<std::int3
   cholmod_factor* factor =
       cholmod_analyze_p(&view, order.empty() ? nullptr : order.data(), nullptr, 0, &common);
   if (!factor) return makeError("CHOLMOD could not analyse L_ff (out of memory?)");
+  if (accept && !accept(static_cast<const int*>(factor->Perm))) {
+    cholmod_free_factor(&factor, &common);
+    return nullptr;
+  }
   const int ok = cholmod_factorize(&view, factor, &common);
   if (!ok || common.status == CHOLMOD_NOT_POSDEF || factor->minor < factor->n || factor->is_super) {
     const bool notPositive = common.status == CHOLMOD_NOT_POSDEF || factor->minor < factor->n;

@@ -3,6 +3,7 @@
 // CHOLMOD-based factor uses.
 #ifdef ARAP_HAVE_CHOLMOD
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <cholmod.h>
@@ -23,8 +24,11 @@ SparsityImage patternOf(const cholmod_factor& f);
 // sides cost more than they save (measured on igea, 134k vertices: the simplicial solve of the
 // same factor is about twice as fast), so the supernodal factorization's speed is kept and the
 // factor converted once (an O(nnz) copy).
+/// Analyses and factors `a` in `order` (empty: AMD) into a simplicial LLᵀ factor; with
+/// `accept`, a null factor where it refuses the analysis's permutation (nothing factored).
 Result<cholmod_factor*> factorLower(const LowerColumns& a, std::vector<std::int32_t>& order,
-                                    bool supernodal, cholmod_common& common);
+                                    bool supernodal, cholmod_common& common,
+                                    const std::function<bool(const int* perm)>& accept = {});
 
 // A simplicial CHOLMOD factor's columns: column j holds nz[j] entries from p[j], the diagonal
 // first, each a row index and a value.

@@ -240,20 +240,26 @@ class PartitionedSystem final : public System {
     const bool supernodal =
         kind == SolverKind::Cholmod || (kind == SolverKind::Auto && leaf.n >= supernodalFrom);
     leaf.supernodal = supernodal;
-    auto factor = factorLower(m, order, supernodal, leaf.common);
-    if (!factor) return factor.error();
-    leaf.factor = *factor;
-
     // CHOLMOD postorders the elimination tree; B_l, an ancestor of every column that reaches
-    // it, stays last unless part of the leaf does not reach it at all. Refuse that (the caller
-    // then tries fewer partitions, down to L_ff whole). A component of the mesh inside a leaf,
-    // away from the separators, has not caused it (tests/arap/partition_test.cpp).
+    // it, stays last unless part of the leaf does not reach it at all. Refuse that from the
+    // analysis, before any numeric work (the caller then tries fewer partitions, down to L_ff
+    // whole). A component of the mesh inside a leaf, away from the separators, has not caused
+    // it (tests/arap/partition_test.cpp).
+    const std::size_t n = leaf.n;
+    auto boundaryLast = [&](const int* perm) {
+      for (std::size_t j = 0; j < n + s; ++j)
+        if ((j < n) != (static_cast<std::size_t>(perm[j]) < n)) return false;
+      return true;
+    };
+    auto factor = factorLower(m, order, supernodal, leaf.common, boundaryLast);
+    if (!factor) return factor.error();
+    if (!*factor) return false;
+    leaf.factor = *factor;
     const auto* perm = static_cast<const int*>(leaf.factor->Perm);
     leaf.freeIndex.resize(leaf.n);
     leaf.boundary.resize(s);
     for (std::size_t j = 0; j < leaf.n + s; ++j) {
       const auto local = static_cast<std::size_t>(perm[j]);
-      if ((j < leaf.n) != (local < leaf.n)) return false;
       if (j < leaf.n)
         leaf.freeIndex[j] = selected[local];
       else
