@@ -45,7 +45,8 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   // The system first: a refused system is the likeliest bad input, and needs no device.
   // Cold start: the ordering is computed for this mesh and counts in factorize_ms.
   auto system = arap::System::build(
-      model, result.scenario.constraints.constrainedMask(model.rest.vertexCount()));
+      model, result.scenario.constraints.constrainedMask(model.rest.vertexCount()),
+      arap::SolverKind::Auto, {}, options.solver);
   const std::string orderingName = system ? system.value()->orderingName() : "";
   if (!system)
     return arap::makeError(options.scenarioPath.string() + ": " + system.error().message);
@@ -107,6 +108,7 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
                              .window = options.accelWindow,
                              .tolerance = options.tolerance};
   sessionOptions.maxIterations = iterations;
+  sessionOptions.solverOptions = options.solver;
   arap::Session session(model, *choice->step, sessionOptions);
   arap::SessionSnapshot last = session.latest();
   if (iterations > 0) {

@@ -30,6 +30,7 @@ struct DeformOptions {
   // Start the fine solve from the coarse levels' pose (arap/multires.hpp): auto from
   // arap::kMultiresAutoVertices vertices.
   arap::MultiresMode multires = arap::MultiresMode::Auto;
+  arap::SolverOptions solver;  // the factorization's thread budget (0: the machine's cores)
 };
 
 struct DeformResult {

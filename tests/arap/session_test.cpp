@@ -17,9 +17,9 @@
 
 #include <gtest/gtest.h>
 
+#include "arap/generate.hpp"
 #include "arap/local_step.hpp"
 #include "arap/lost_device_step.hpp"
-#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 
 namespace {
@@ -111,6 +111,27 @@ TEST(Session, BackgroundSessionRunsItsThreadsAtLowerPriority) {
   EXPECT_EQ(*done.positions, f.synchronous(f.bend.constraints));
 }
 #endif
+
+// The session builds its systems within SessionOptions::solverOptions: a budget of one thread
+// factors L_ff whole, a budget of four cuts it (partitioning lowered to this small tube), and
+// both give the same pose.
+TEST(Session, FactorsWithinItsThreadBudget) {
+  Fixture f;
+  auto solve = [&](unsigned threads) {
+    arap::SessionOptions options = tight();
+    options.solverOptions = {.threads = threads, .cutFrom = 500, .leafSupernodalFrom = 1u << 30};
+    arap::Session session(f.model, *f.sessionStep, options);
+    session.setConstraints(f.bend.constraints);
+    auto done = session.wait();
+    EXPECT_TRUE(done.error.empty()) << done.error;
+    return done;
+  };
+  const auto whole = solve(1), cut = solve(4);
+  ASSERT_TRUE(whole.system && cut.system);
+  EXPECT_EQ(whole.system->partitions(), 1u) << whole.system->solverName();
+  EXPECT_GT(cut.system->partitions(), 1u) << cut.system->solverName();
+  EXPECT_LT(rmsOverDiagonal(*whole.positions, *cut.positions), 1e-8);
+}
 
 TEST(Session, ChangeWhileFactoringDropsTheOvertakenBuild) {
   Fixture f;

@@ -35,6 +35,8 @@ namespace arap {
 struct SessionOptions {
   DeformerOptions deformer;
   SolverKind solver = SolverKind::Auto;
+  /// The factorizations' thread budget and thresholds (for the systems the session builds).
+  SolverOptions solverOptions;
   /// Iterations after each change before the worker stops even if not converged; 0: no limit.
   int maxIterations = 0;
   /// Makes the local step that takes over when the session's own throws from fit() (once per

@@ -326,8 +326,10 @@ void Session::run() {
           std::shared_ptr<const System> system = std::move(change.system);
           if (!system && (mask != installedMask || !deformer_->system())) {
             publish(nullptr, false, true);
-            if (!ordering_) ordering_ = computeOrdering(model_);  // once per mesh
-            auto built = System::build(model_, mask, options.solver, ordering_);
+            if (!ordering_)  // once per mesh
+              ordering_ = computeOrdering(model_, OrderingMethod::Auto, options.solverOptions);
+            auto built =
+                System::build(model_, mask, options.solver, ordering_, options.solverOptions);
             {
               std::lock_guard lock(mutex_);
               // Overtaken by a change of the constrained set while building: drop it, keeping
