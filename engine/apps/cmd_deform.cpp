@@ -72,10 +72,11 @@ int runDeform(const DeformArgs& args) {
   // The mesh and the report are written together or not at all.
   std::vector<arap::OutputFile> outputs;
   if (!args.output.empty()) {
-    auto text = arap::formatMesh(args.output, {result->deformed, result->model->rest.triangles,
-                                                   result->model->rest.tetrahedra});
-    if (!text) return badInput(text.error().message);
-    outputs.push_back({args.output, std::move(*text)});
+    auto files = arap::formatMeshFiles(args.output, {result->deformed,
+                                                      result->model->rest.triangles,
+                                                      result->model->rest.tetrahedra});
+    if (!files) return badInput(files.error().message);
+    for (auto& file : *files) outputs.push_back(std::move(file));
   }
   if (!args.report.empty()) outputs.push_back({args.report, reportJson(reportOf(*result))});
   if (auto w = arap::writeFilesAtomically(outputs); !w) return badInput(w.error().message);
@@ -105,7 +106,8 @@ void registerDeform(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--backend", args->backend, kBackendHelp);
   cmd->add_option("--device", args->device, "Vulkan device name (substring)");
   cmd->add_option("--mesh-root", args->meshRoot, "folder the scenario's mesh path is relative to");
-  cmd->add_option("-o,--output", args->output, "deformed mesh (.obj or .ply)");
+  cmd->add_option("-o,--output", args->output,
+                  "deformed mesh (.obj, .ply; a volume also .mesh, .node/.ele or .msh)");
   cmd->add_option("--report", args->report, "JSON report: timings and energy per iteration");
   cmd->add_option("--multires", args->multires,
                   "start from coarser meshes' solution: auto (from 30k vertices), on or off");

@@ -43,7 +43,7 @@ class GmshReader {
         if (!sawNodes) return fail("$Elements before $Nodes");
         ok = version4_ ? readElements4() : readElements2();
       } else {
-        ok = skipSection(name);
+        if (Result<void> skipped = skipSection(name); !skipped) return skipped.error();
         continue;  // skipSection consumed the $End line
       }
       if (!ok) return ok.error();
