@@ -336,7 +336,7 @@ void registerBench(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--accel-window", args->window, "Anderson's history length")
       ->check(CLI::Range(1, 50));
   cmd->add_option("--weights", args->weights, "cotan, cotan_clamped or uniform");
-  cmd->add_option("--energy", args->energy, "spokes, spokes_and_rims or sr_arap");
+  cmd->add_option("--energy", args->energy, "spokes, spokes_and_rims, sr_arap or elements");
   cmd->add_option("--multires", args->multires,
                   "also time a multiresolution run: auto (from 30k vertices), on or off");
   cmd->add_option("--threads", args->threads,

@@ -7,9 +7,11 @@
 
 #include "arap/deformer.hpp"
 #include "arap/local_step.hpp"
+#include "arap/mesh_io.hpp"
 #include "arap/model.hpp"
 #include "arap/multires.hpp"
 #include "arap/scenario.hpp"
+#include "arap/test_support.hpp"
 #include "dense_reference.hpp"
 
 namespace {
@@ -294,6 +296,42 @@ TEST(VolumeScenario, EnergiesNotDefinedOnTetrahedraAreRefused) {
   auto bad = arap::resolveDimension(s, m);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("dimension 2 on a tetrahedral mesh"), std::string::npos);
+}
+
+// arap deform reads a tetrahedral mesh and gives the library's plain iterations; an energy the
+// mesh does not support exits 2 with one line naming it.
+TEST(VolumeCli, DeformMatchesTheLibraryAndRefusesRims) {
+  test::TempDir dir;
+  const arap::Mesh m = tetBlock(4, 2, 2, 0.2, 0.3);
+  ASSERT_TRUE(arap::writeMesh(dir / "block.mesh", m).ok());
+  arap::Scenario s;
+  s.mesh = (dir / "block.mesh").string();
+  s.energy = EnergyType::Elements;
+  s.constraints = bendBlock(m);
+  test::writeText(dir / "bend.json", arap::toJson(s));
+  const auto r = test::runCli("deform '" + (dir / "bend.json").string() +
+                              "' --iterations 30 --tolerance 0 --accel none --backend cpu -o '" +
+                              (dir / "out.obj").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto out = arap::readMesh(dir / "out.obj");
+  ASSERT_TRUE(out.ok()) << out.error().message;
+  ASSERT_EQ(out->vertexCount(), m.vertexCount());
+
+  const auto model = arap::buildModel(m, WeightType::Cotan, EnergyType::Elements);
+  auto local = arap::makeCpuLocalStep(model);
+  arap::Deformer d(model, *local, {.acceleration = arap::Acceleration::None});
+  ASSERT_TRUE(d.setConstraints(s.constraints).ok());
+  for (int k = 0; k < 30; ++k) d.iterate();
+  EXPECT_LT(test::maxDistance(out->positions, d.positions()),
+            1e-9 * arap::boundingBoxDiagonal(m.positions));
+
+  s.energy = EnergyType::SpokesAndRims;
+  test::writeText(dir / "rims.json", arap::toJson(s));
+  const auto bad = test::runCli("deform '" + (dir / "rims.json").string() + "' --backend cpu -o '" +
+                                (dir / "rims.obj").string() + "'");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("spokes_and_rims is not defined on a tetrahedral mesh"), std::string::npos)
+      << bad.err;
 }
 
 }  // namespace
