@@ -1,5 +1,6 @@
 #include "engine/gpu/buffer.hpp"
 
+#include <cassert>
 #include <stdexcept>
 
 namespace engine::gpu {
@@ -108,6 +109,28 @@ void Buffer::download(const Context& context, void* data, vk::DeviceSize bytes,
                         after, {}, {});
   });
   std::memcpy(data, staging.mapped(), bytes);
+}
+
+UploadRing::UploadRing(const Context& context, vk::DeviceSize size, vk::BufferUsageFlags usage,
+                       std::uint32_t count) {
+  assert(count > 0);
+  buffers_.reserve(count);
+  for (std::uint32_t i = 0; i < count; ++i)
+    buffers_.emplace_back(context, size, usage, MemoryIntent::Upload);
+}
+
+void* UploadRing::write() {
+  if (taken_) {
+    newest_ = (newest_ + 1) % count();
+    taken_ = false;
+  }
+  // Upload memory is host-visible by definition (MemoryIntent::Upload), so always mapped.
+  return buffers_[newest_].mapped();
+}
+
+const Buffer& UploadRing::forFrame() {
+  taken_ = true;
+  return buffers_[newest_];
 }
 
 }  // namespace engine::gpu

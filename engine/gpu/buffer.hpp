@@ -5,6 +5,7 @@
 #include <cstring>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include <vulkan/vulkan_raii.hpp>
 
@@ -71,6 +72,36 @@ class Buffer {
   void* mapped_ = nullptr;
   MemoryIntent intent_ = MemoryIntent::DeviceLocal;
   std::uint32_t memoryType_ = 0;
+};
+
+/// Host-written data that frames read while the host writes the next version: a ring of
+/// Upload buffers, so that frames can be in flight while the CPU fills the next one (Granite's
+/// rule: memory the GPU may still read is never rewritten). A frame takes the newest buffer
+/// (forFrame); the next write then moves on to another buffer, and writes that no frame has
+/// taken yet go into the same one. The rule for the caller: with a ring as long as the frames in
+/// flight, write only after waiting for the fence of the frame about to be recorded (the
+/// buffer written was then last taken by a frame at least that old).
+class UploadRing {
+ public:
+  /// `count` buffers (at least 1) of `size` bytes each; throws as Buffer does.
+  UploadRing(const Context& context, vk::DeviceSize size, vk::BufferUsageFlags usage,
+             std::uint32_t count);
+
+  /// The mapped memory of the buffer the next frame will take: the newest when no frame has
+  /// taken it yet, else the next in the ring. Its old bytes are stale: write all of them.
+  void* write();
+  /// The newest buffer, marked as taken by the frame being recorded.
+  const Buffer& forFrame();
+  /// The newest buffer, without taking it (reads in tests, sizes).
+  const Buffer& newest() const { return buffers_[newest_]; }
+  /// Buffer `i` of the ring, in ring order.
+  const Buffer& at(std::uint32_t i) const { return buffers_[i]; }
+  std::uint32_t count() const { return std::uint32_t(buffers_.size()); }
+
+ private:
+  std::vector<Buffer> buffers_;
+  std::uint32_t newest_ = 0;
+  bool taken_ = false;  // a frame was recorded with buffers_[newest_]
 };
 
 }  // namespace engine::gpu

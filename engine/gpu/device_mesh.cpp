@@ -36,7 +36,7 @@ Buffer filled(const Context& context, std::span<const T> data, vk::BufferUsageFl
 
 struct DeviceMesh::Impl {
   Impl(const Context& c, const arap::Mesh& rest, const arap::Topology& topology,
-       const Eigen::Vector3d& o)
+       const Eigen::Vector3d& o, std::uint32_t positionBuffers)
       : context(c),
         origin(o),
         vertexCount(static_cast<std::uint32_t>(rest.vertexCount())),
@@ -51,7 +51,7 @@ struct DeviceMesh::Impl {
         // Written by the CPU at every publish: host-visible memory, read by the vertex stage.
         positions(c, std::max<vk::DeviceSize>(12 * vk::DeviceSize(vertexCount), 16),
                   Usage::eVertexBuffer | Usage::eStorageBuffer | Usage::eUniformTexelBuffer,
-                  MemoryIntent::Upload),
+                  positionBuffers),
         normals(c, std::max<vk::DeviceSize>(12 * vk::DeviceSize(vertexCount), 16),
                 Usage::eVertexBuffer | Usage::eStorageBuffer, MemoryIntent::DeviceLocal) {
     assert(topology.faceOffsets.size() == vertexCount + 1);
@@ -64,14 +64,15 @@ struct DeviceMesh::Impl {
   Buffer triangles;
   Buffer faceOffsets;
   Buffer faceIds;
-  Buffer positions;
+  UploadRing positions;
   Buffer normals;
   std::uint64_t version = 0;  // publishes so far
 };
 
 DeviceMesh::DeviceMesh(const Context& context, const arap::Mesh& rest,
-                       const arap::Topology& topology, const Eigen::Vector3d& origin)
-    : impl_(std::make_unique<Impl>(context, rest, topology, origin)) {
+                       const arap::Topology& topology, const Eigen::Vector3d& origin,
+                       std::uint32_t positionBuffers)
+    : impl_(std::make_unique<Impl>(context, rest, topology, origin, positionBuffers)) {
   publish(rest.positions);
 }
 
@@ -80,8 +81,7 @@ DeviceMesh::~DeviceMesh() = default;
 void DeviceMesh::publish(const arap::Positions& positions) {
   Impl& m = *impl_;
   assert(static_cast<std::uint32_t>(positions.rows()) == m.vertexCount);
-  // Upload memory is host-visible by definition (MemoryIntent::Upload).
-  toDeviceFloats(positions, m.origin, static_cast<float*>(m.positions.mapped()));
+  toDeviceFloats(positions, m.origin, static_cast<float*>(m.positions.write()));
   ++m.version;
 }
 
@@ -89,8 +89,18 @@ std::uint64_t DeviceMesh::version() const {
   return impl_->version;
 }
 
+const Buffer& DeviceMesh::positionsForFrame() {
+  return impl_->positions.forFrame();
+}
 const Buffer& DeviceMesh::positions() const {
-  return impl_->positions;
+  return impl_->positions.newest();
+}
+const Buffer& DeviceMesh::positionBuffer(std::uint32_t i) const {
+  assert(i < impl_->positions.count());
+  return impl_->positions.at(i);
+}
+std::uint32_t DeviceMesh::positionBuffers() const {
+  return impl_->positions.count();
 }
 const Buffer& DeviceMesh::normals() const {
   return impl_->normals;

@@ -137,12 +137,10 @@ struct RenderMesh::Impl {
   gpu::DeviceMesh& mesh;                       // positions, triangles, face lists and normals
   const gpu::Buffer& triangles;  // mesh's #F × 3 uint32: index buffer and normals input
   const gpu::Buffer& normals;    // mesh's #V × 3 float, written by the normals shader
-  gpu::Buffer flags;             // #V uint32
+  gpu::UploadRing flags;         // #V uint32, a ring like the positions'
   gpu::Buffer restPositions;     // #V × 3 float
   gpu::Buffer edges;             // #E × 2 uint32, both wireframes' index buffer
-  vk::Buffer drawPositions;      // the buffer drawn: the device mesh's positions
-  // The normals buffer holds the normals of this publish of the mesh's positions (0: none);
-  // a caller's buffer may change without a word, so its normals are made every frame.
+  // The normals buffer holds the normals of this publish of the mesh's positions (0: none).
   std::uint64_t normalsOfVersion = 0;
 
   // The normals pass reads texel views of the mesh's arrays (Renderer::Impl::NormalsPass).

@@ -25,7 +25,7 @@ static_assert(std::uint32_t(VertexFlag::Free) == shader::kFlagFree &&
               std::uint32_t(VertexFlag::Region) == shader::kFlagRegion);
 static_assert(sizeof(VertexFlag) == sizeof(std::uint32_t));
 
-// Sets of the normals shader a mesh can hold, one per positions buffer it has drawn from.
+// Sets of the normals shader a mesh can hold, one per buffer of its positions ring.
 constexpr std::uint32_t kMaxPositionSources = 8;
 
 template <class T>
@@ -55,13 +55,14 @@ RenderMesh::Impl::Impl(const Renderer& r, const arap::Mesh& rest)
       mesh(*ownedMesh),
       triangles(mesh.triangles()),
       normals(mesh.normals()),
-      flags(makeFilled(context, std::vector<std::uint32_t>(vertexCount, shader::kFlagFree),
-                       BufferUsage::eVertexBuffer, gpu::MemoryIntent::Upload)),
+      flags(context, std::max<vk::DeviceSize>(4 * vk::DeviceSize(vertexCount), 4),
+            BufferUsage::eVertexBuffer, mesh.positionBuffers()),
       restPositions(makeFilled(context, toFloats(rest.positions, mesh.origin()),
                                BufferUsage::eVertexBuffer, gpu::MemoryIntent::DeviceLocal)),
-      edges(context, 4, BufferUsage::eIndexBuffer, gpu::MemoryIntent::DeviceLocal),
-      drawPositions(mesh.positions().handle()) {
+      edges(context, 4, BufferUsage::eIndexBuffer, gpu::MemoryIntent::DeviceLocal) {
   assert(mesh.vertexCount() == vertexCount && mesh.triangleCount() == triangleCount);
+  // Every vertex free (shader::kFlagFree is 0).
+  std::fill_n(static_cast<std::uint32_t*>(flags.write()), vertexCount, shader::kFlagFree);
   // Unique undirected edges for the wireframe.
   std::vector<std::uint64_t> keys;
   keys.reserve(std::size_t(triangleCount) * 3);
@@ -167,7 +168,6 @@ RenderMesh::~RenderMesh() = default;
 void RenderMesh::setPositions(const arap::Positions& positions) {
   assert(std::uint32_t(positions.rows()) == impl_->vertexCount);
   impl_->mesh.publish(positions);
-  impl_->drawPositions = impl_->mesh.positions().handle();
 }
 
 gpu::DeviceMesh& RenderMesh::deviceMesh() const {
@@ -176,7 +176,7 @@ gpu::DeviceMesh& RenderMesh::deviceMesh() const {
 
 void RenderMesh::setFlags(std::span<const VertexFlag> flags) {
   assert(flags.size() == impl_->vertexCount);
-  impl_->flags.upload(impl_->context, flags.data(), flags.size_bytes());
+  std::copy(flags.begin(), flags.end(), static_cast<VertexFlag*>(impl_->flags.write()));
 }
 
 std::uint32_t RenderMesh::vertexCount() const {

@@ -32,11 +32,13 @@ class RenderMesh {
   RenderMesh& operator=(const RenderMesh&) = delete;
 
   /// Publishes #V by 3 positions into the device mesh (gpu::DeviceMesh::publish, whose rules
-  /// apply: no frame that reads them may be in flight) and draws them.
+  /// apply: a ring of buffers, one per frame in flight; publish after waiting for the fence of
+  /// the frame about to be recorded) and draws them from the next frame recorded.
   void setPositions(const arap::Positions& positions);
   /// The device mesh drawn (e.g. for a GPU local step to borrow).
   gpu::DeviceMesh& deviceMesh() const;
-  /// #V flags; drawn as clay (free), blue (fixed), orange (handle), green (region).
+  /// #V flags; drawn as clay (free), blue (fixed), orange (handle), green (region). Written
+  /// into a ring as the positions are, under the same rule.
   void setFlags(std::span<const VertexFlag> flags);
 
   std::uint32_t vertexCount() const;

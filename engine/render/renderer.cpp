@@ -123,12 +123,11 @@ namespace {
 // Normals, unless they are those of the positions drawn (a still pose under a moving view, a
 // frame at rest). Positions may come from a compute or transfer write earlier in the queue;
 // the previous frame's vertex fetches of the normals must finish before they are rewritten.
-void recordNormals(const vk::raii::CommandBuffer& cmd, RenderMesh::Impl& m) {
+void recordNormals(const vk::raii::CommandBuffer& cmd, RenderMesh::Impl& m, vk::Buffer positions) {
   using S = vk::PipelineStageFlagBits;
   using A = vk::AccessFlagBits;
-  const bool ownPositions = m.drawPositions == m.mesh.positions().handle();
-  if (!ownPositions || m.normalsOfVersion != m.mesh.version()) {
-    m.normalsOfVersion = ownPositions ? m.mesh.version() : 0;
+  if (m.normalsOfVersion != m.mesh.version()) {
+    m.normalsOfVersion = m.mesh.version();
     const vk::MemoryBarrier before(A::eShaderWrite | A::eTransferWrite,
                                    A::eShaderRead | A::eShaderWrite | A::eVertexAttributeRead);
     cmd.pipelineBarrier(S::eComputeShader | S::eTransfer | S::eVertexInput,
@@ -136,7 +135,7 @@ void recordNormals(const vk::raii::CommandBuffer& cmd, RenderMesh::Impl& m) {
     const auto& normals = m.normalsPass();
     cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *normals.pipeline);
     cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *normals.layout, 0,
-                           m.normalsSet(m.drawPositions), {});
+                           m.normalsSet(positions), {});
     const shader::NormalsPush push{glm::uvec4(m.vertexCount, 0, 0, 0)};
     cmd.pushConstants<shader::NormalsPush>(*normals.layout, vk::ShaderStageFlagBits::eCompute, 0,
                                            push);
@@ -185,7 +184,11 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     t.fresh = false;
   }
 
-  recordNormals(cmd, m);
+  // The host buffers this frame reads: publishes from now on write others (gpu::UploadRing),
+  // so a frame still in flight keeps the pose and flags it was recorded with.
+  const vk::Buffer positions = m.mesh.positionsForFrame().handle();
+  const vk::Buffer flags = m.flags.forFrame().handle();
+  recordNormals(cmd, m, positions);
   timer.write(cmd, 1);
 
   const Camera& camera = settings.camera;
@@ -210,13 +213,13 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
                                                  : *pipelines.closedMesh;
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, meshPipeline);
     cmd.pushConstants<shader::MeshPush>(*r.meshLayout, stages, 0, push);
-    const std::array buffers{m.drawPositions, m.normals.handle(), m.flags.handle()};
+    const std::array buffers{positions, m.normals.handle(), flags};
     const std::array<vk::DeviceSize, 3> offsets{0, 0, 0};
     cmd.bindVertexBuffers(0, buffers, offsets);
     cmd.bindIndexBuffer(m.triangles.handle(), 0, vk::IndexType::eUint32);
     cmd.drawIndexed(3 * m.triangleCount, 1, 0, 0, 0);
     if (settings.showWire && m.edgeCount > 0) {
-      cmd.bindVertexBuffers(0, m.drawPositions, vk::DeviceSize(0));
+      cmd.bindVertexBuffers(0, positions, vk::DeviceSize(0));
       cmd.bindIndexBuffer(m.edges.handle(), 0, vk::IndexType::eUint32);
       push.wireColor = kPoseWireColor;
       cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *pipelines.wire);

@@ -10,6 +10,7 @@
 #include <imgui.h>
 
 #include "arap/trace.hpp"
+#include "engine/gpu/device_mesh.hpp"
 #include "engine/render/png.hpp"
 
 namespace engine::ui {
@@ -47,16 +48,23 @@ arap::Result<std::unique_ptr<Presenter>> Presenter::create(GLFWwindow* window,
   render::RendererOptions ro;
   ro.outputFormat = p->surfaceFormat_.format;
   ro.outputLayout = vk::ImageLayout::ePresentSrcKHR;
-  ro.framesInFlight = 1;
+  ro.framesInFlight = kFramesInFlight;
+  static_assert(kFramesInFlight <= gpu::kPositionBuffers,
+                "a frame in flight must keep its own positions buffer");
   p->renderer_ = std::make_unique<render::Renderer>(*p->context_, ro);
 
   const auto& device = p->context_->device();
   p->commandPool_ = vk::raii::CommandPool(
       device, {vk::CommandPoolCreateFlagBits::eResetCommandBuffer, p->context_->queueFamily()});
-  p->commandBuffer_ = std::move(
-      vk::raii::CommandBuffers(device, {*p->commandPool_, vk::CommandBufferLevel::ePrimary, 1})[0]);
-  p->imageAvailable_ = vk::raii::Semaphore(device, vk::SemaphoreCreateInfo{});
-  p->inFlight_ = vk::raii::Fence(device, {vk::FenceCreateFlagBits::eSignaled});
+  vk::raii::CommandBuffers buffers(
+      device, {*p->commandPool_, vk::CommandBufferLevel::ePrimary, kFramesInFlight});
+  for (auto& commands : buffers) {
+    FrameSlot slot;
+    slot.commands = std::move(commands);
+    slot.imageAvailable = vk::raii::Semaphore(device, vk::SemaphoreCreateInfo{});
+    slot.done = vk::raii::Fence(device, {vk::FenceCreateFlagBits::eSignaled});
+    p->slots_.push_back(std::move(slot));
+  }
   p->recreateSwapchain();
   return p;
 }
@@ -99,14 +107,16 @@ void Presenter::initImGui() {
 }
 
 std::optional<render::PassTimes> Presenter::waitForFrame() {
+  FrameSlot& slot = slots_[slot_];
   {
     arap::trace::Scope scope("wait for the GPU", "frame");
-    if (context_->device().waitForFences({*inFlight_}, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
+    if (context_->device().waitForFences({*slot.done}, VK_TRUE, UINT64_MAX) !=
+        vk::Result::eSuccess)
       throw std::runtime_error("waiting for the frame fence failed");
   }
-  if (!submitted_) return std::nullopt;
-  submitted_ = false;
-  return renderer_->collectTimings(0);
+  if (!slot.submitted) return std::nullopt;
+  slot.submitted = false;
+  return renderer_->collectTimings(slot_);
 }
 
 arap::Result<void> Presenter::present(const render::RenderMesh& mesh,
@@ -114,23 +124,24 @@ arap::Result<void> Presenter::present(const render::RenderMesh& mesh,
                                       const render::OverlayRecorder& overlay,
                                       const std::filesystem::path& screenshot) {
   const auto& device = context_->device();
+  FrameSlot& slot = slots_[slot_];
   std::uint32_t index = 0;
   try {
-    auto [result, i] = swapchain_->raii().acquireNextImage(UINT64_MAX, *imageAvailable_);
+    auto [result, i] = swapchain_->raii().acquireNextImage(UINT64_MAX, *slot.imageAvailable);
     index = i;
   } catch (const vk::OutOfDateKHRError&) {
     recreateSwapchain();
     return {};
   }
-  device.resetFences({*inFlight_});
+  device.resetFences({*slot.done});
   const vk::Extent2D extent = swapchain_->extent();
   settings.camera.width = extent.width;
   settings.camera.height = extent.height;
 
-  const auto& cmd = commandBuffer_;
+  const auto& cmd = slot.commands;
   cmd.reset();
   cmd.begin({vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
-  renderer_->record(cmd, mesh, settings, swapchain_->target(index), 0, overlay);
+  renderer_->record(cmd, mesh, settings, swapchain_->target(index), slot_, overlay);
   const bool shot = !screenshot.empty();
   if (shot) {
     const vk::DeviceSize bytes = vk::DeviceSize(extent.width) * extent.height * 4;
@@ -172,13 +183,13 @@ arap::Result<void> Presenter::present(const render::RenderMesh& mesh,
   const vk::PipelineStageFlags waitStage = vk::PipelineStageFlagBits::eColorAttachmentOutput;
   const vk::Semaphore finished = swapchain_->renderFinished(index);
   const vk::CommandBuffer raw = *cmd;
-  const vk::SubmitInfo submit{*imageAvailable_, waitStage, raw, finished};
+  const vk::SubmitInfo submit{*slot.imageAvailable, waitStage, raw, finished};
   bool outOfDate = false;
   {
     arap::trace::Scope scope("submit and present", "frame");
     std::lock_guard lock(context_->queueMutex());
-    context_->queue().submit(submit, *inFlight_);
-    submitted_ = true;
+    context_->queue().submit(submit, *slot.done);
+    slot.submitted = true;
     try {
       const vk::SwapchainKHR chain = swapchain_->handle();
       const auto r = context_->queue().presentKHR({finished, chain, index});
@@ -189,7 +200,7 @@ arap::Result<void> Presenter::present(const render::RenderMesh& mesh,
   }
   arap::Result<void> written;
   if (shot) {
-    if (device.waitForFences({*inFlight_}, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
+    if (device.waitForFences({*slot.done}, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
       throw std::runtime_error("waiting for the screenshot failed");
     render::RgbaImage image{extent.width, extent.height, {}};
     image.pixels.resize(std::size_t(extent.width) * extent.height * 4);
@@ -202,6 +213,7 @@ arap::Result<void> Presenter::present(const render::RenderMesh& mesh,
     }
     written = render::writePng(screenshot, image);
   }
+  slot_ = (slot_ + 1) % kFramesInFlight;
   if (outOfDate) recreateSwapchain();
   return written;
 }

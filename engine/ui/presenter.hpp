@@ -1,12 +1,13 @@
 #pragma once
 // The editor's Vulkan side and nothing else: instance and device for a window, its surface and
-// swapchain, the renderer, one frame in flight (command buffer, fence, semaphore), screenshot
-// readback, and Dear ImGui's Vulkan backend. It draws whatever mesh and overlay it is given;
+// swapchain, the renderer, a ring of frames in flight (command buffer, fence, semaphore each),
+// screenshot readback, and Dear ImGui's Vulkan backend. It draws whatever mesh and overlay it is given;
 // the edit lives in EditSession.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <vulkan/vulkan_raii.hpp>
 
@@ -39,8 +40,17 @@ class Presenter {
   render::Renderer& renderer() { return *renderer_; }
   vk::Extent2D extent() const { return swapchain_->extent(); }
 
-  /// Waits for the frame in flight; its pass timings when one was submitted since last time.
+  /// Frames that may be in flight at once; as many as a device mesh's positions ring
+  /// (gpu::kPositionBuffers), so that publishing after waitForFrame never rewrites a buffer a
+  /// frame in flight reads.
+  static constexpr std::uint32_t kFramesInFlight = 2;
+
+  /// Waits for the fence of the frame slot about to be recorded (the frame recorded
+  /// kFramesInFlight frames ago), so that host writes it read may be made again; that frame's
+  /// pass timings when it was submitted and not yet read.
   std::optional<render::PassTimes> waitForFrame();
+  /// The slot the next frame is recorded in (waitForFrame waits for its last use).
+  std::uint32_t frameSlot() const { return slot_; }
   /// Records, submits and presents a frame; with a `screenshot` path, waits for it and writes
   /// the picture there as PNG. A swapchain out of date is made again (the frame is dropped).
   arap::Result<void> present(const render::RenderMesh& mesh, render::FrameSettings settings,
@@ -66,13 +76,18 @@ class Presenter {
   std::unique_ptr<render::Renderer> renderer_;
   std::unique_ptr<Swapchain> swapchain_;
   vk::raii::CommandPool commandPool_ = nullptr;
-  vk::raii::CommandBuffer commandBuffer_ = nullptr;
-  vk::raii::Semaphore imageAvailable_ = nullptr;
-  vk::raii::Fence inFlight_ = nullptr;
+  /// One frame slot: what a frame in flight holds until its fence signals.
+  struct FrameSlot {
+    vk::raii::CommandBuffer commands = nullptr;
+    vk::raii::Semaphore imageAvailable = nullptr;
+    vk::raii::Fence done = nullptr;
+    bool submitted = false;  // in flight (or finished) with timings unread
+  };
+  std::vector<FrameSlot> slots_;  // kFramesInFlight, freed before their pool
+  std::uint32_t slot_ = 0;        // the slot the next frame is recorded in
   std::optional<gpu::Buffer> readback_;
   vk::raii::DescriptorPool imguiPool_ = nullptr;
   bool imgui_ = false;
-  bool submitted_ = false;  // a frame is in flight (or finished) whose timings are unread
 };
 
 }  // namespace engine::ui

@@ -64,6 +64,39 @@ TEST_F(DeviceMeshTest, PublishesRelativeToItsOriginKeepingPrecisionFarFromZero) 
   EXPECT_NEAR(positions[3 * 2 + 0], 1.0, 1e-7);
 }
 
+// A frame takes the newest positions; the next publish goes into another buffer of the ring,
+// so what the frame in flight reads stays as it was.
+TEST_F(DeviceMeshTest, APublishAfterAFrameTookThePositionsWritesAnotherBuffer) {
+  const arap::Mesh m = square(Eigen::Vector3d::Zero());
+  engine::gpu::DeviceMesh mesh(context(), m, arap::buildTopology(4, m.triangles),
+                               Eigen::Vector3d::Zero(), 2);
+  ASSERT_EQ(mesh.positionBuffers(), 2u);
+  const auto shifted = [&](double dz) {
+    Positions p = m.positions;
+    p.col(2).array() += dz;
+    return p;
+  };
+  const auto zOf = [&](const engine::gpu::Buffer& b) { return download(context(), b, 12)[2]; };
+  mesh.publish(shifted(1));
+  const engine::gpu::Buffer& frameN = mesh.positionsForFrame();
+  EXPECT_EQ(zOf(frameN), 1.0f);
+  mesh.publish(shifted(2));  // frame N+1's pose, while frame N may still be on the device
+  EXPECT_EQ(zOf(frameN), 1.0f);
+  // Publishes no frame has taken yet share one buffer: frame N+1 reads the last of them.
+  mesh.publish(shifted(3));
+  EXPECT_EQ(zOf(frameN), 1.0f);
+  const engine::gpu::Buffer& frameN1 = mesh.positionsForFrame();
+  EXPECT_NE(frameN1.handle(), frameN.handle());
+  EXPECT_EQ(zOf(frameN1), 3.0f);
+  // Round the ring: frame N+2's publish reuses frame N's buffer (done by the caller's rule),
+  // never frame N+1's.
+  mesh.publish(shifted(4));
+  EXPECT_EQ(zOf(frameN1), 3.0f);
+  EXPECT_EQ(mesh.positionsForFrame().handle(), frameN.handle());
+  EXPECT_EQ(zOf(frameN), 4.0f);
+  EXPECT_EQ(mesh.version(), 5u);  // the rest pose and four publishes
+}
+
 TEST(ToDeviceFloats, WritesThreeOrFourFloatsPerRow) {
   Positions p(2, 3);
   p << 1, 2, 3, 4, 5, 6;

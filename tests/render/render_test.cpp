@@ -267,6 +267,42 @@ TEST_F(RenderTest, NormalsFollowEachPublishedPose) {
   EXPECT_EQ(draw(&d.rest.positions), rest);
 }
 
+// Two frames in flight: frame N is recorded with the bent pose, then frame N+1's publish (the
+// rest pose, flags all fixed) comes before frame N runs on the device. Frame N still draws
+// what it was recorded with, and the next frame draws the new publish.
+TEST_F(RenderTest, APublishForTheNextFrameLeavesAFrameInFlightItsPose) {
+  ARAP_REQUIRE_SHARED();
+  const Deformed d = deformScenario("square_21_bend", 2);
+  Renderer renderer(*context_);
+  OffscreenTarget target(renderer, kGoldenWidth, kGoldenHeight);
+  FrameSettings settings = homeSettings(d, kGoldenWidth, kGoldenHeight);
+  settings.ssao = false;
+  const std::vector<VertexFlag> fixed(d.flags.size(), VertexFlag::Fixed);
+  const auto firstFrame = [&](const arap::Positions& pose, const std::vector<VertexFlag>& flags) {
+    RenderMesh fresh(renderer, d.rest);
+    fresh.setFlags(flags);
+    fresh.setPositions(pose);
+    return renderToImage(renderer, fresh, settings, target).pixels;
+  };
+  const auto bent = firstFrame(d.pose, d.flags);
+  const auto restFixed = firstFrame(d.rest.positions, fixed);
+  ASSERT_NE(bent, restFixed);
+
+  RenderMesh mesh(renderer, d.rest);
+  mesh.setFlags(d.flags);
+  mesh.setPositions(d.pose);
+  context_->submitAndWait([&](const vk::raii::CommandBuffer& cmd) {
+    renderer.record(cmd, mesh, settings, target.output());
+    target.recordReadback(cmd);
+    // Host writes for the next frame, made before this one is submitted.
+    mesh.setPositions(d.rest.positions);
+    mesh.setFlags(fixed);
+  });
+  renderer.collectTimings();
+  EXPECT_EQ(target.pixels().pixels, bent);
+  EXPECT_EQ(renderToImage(renderer, mesh, settings, target).pixels, restFixed);
+}
+
 TEST(Png, RoundTrip) {
   test::TempDir dir;
   RgbaImage image{3, 2, {}};
