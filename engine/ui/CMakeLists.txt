@@ -15,6 +15,7 @@ add_library(arap_ui_core STATIC
   script.cpp
   selection.cpp
   solver_driver.cpp
+  toolbox_sections.cpp
   tools.cpp)
 target_include_directories(arap_ui_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(arap_ui_core

@@ -3,6 +3,7 @@
 // readback), an EditSession (model, local step, solver driver, undo, load and save; no window),
 // the tools and the Dear ImGui panels. Nothing global; GLFW callbacks reach it through the
 // window's user pointer, and replayed events take the same path (onEvent).
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -24,6 +25,7 @@
 #include "engine/ui/profile.hpp"
 #include "engine/ui/recovery.hpp"
 #include "engine/ui/script.hpp"
+#include "engine/ui/toolbox_sections.hpp"
 #include "engine/ui/tools.hpp"
 #include "engine/ui/widget_notes.hpp"
 
@@ -69,6 +71,7 @@ struct PanelState {
   bool fullFont = false;    // DejaVu Sans loaded: "…" and friends can be printed
   bool narrow = false;      // the layout of the last frame was the narrow one
   bool narrowChanged = true;
+  ToolboxSections sections;  // which of the toolbox's sections are open
 };
 
 /// What the status line at the bottom says, beside the hovered vertex.
@@ -134,7 +137,13 @@ class EditorApp final : public ToolHost {
 
   // Panels and overlays (panels.cpp, viewport_overlay.cpp).
   void drawPanels();
+  /// The toolbox column, at most `maxHeight` tall, and its sections (panels.cpp).
+  void drawToolbox(float column, float maxHeight);
+  void drawSolverSection();
   void drawHandlePanel();
+  void drawToolsSection();
+  void drawViewSection();
+  void drawFilesSection();
   void drawQuitDialog();
   void drawStatusLine();
   void drawHelp();
@@ -162,6 +171,14 @@ class EditorApp final : public ToolHost {
   bool dispatching_ = false;  // a replayed event is being handed to the callbacks
   Script recorded_;
   Profile profile_;
+  // Per frame slot, the profile sample of the frame last recorded there (its GPU times arrive
+  // when the slot comes round again); SIZE_MAX: none.
+  using SlotSamples = std::array<std::size_t, Presenter::kFramesInFlight>;
+  SlotSamples slotSample_ = [] {
+    SlotSamples none;
+    none.fill(SIZE_MAX);
+    return none;
+  }();
 
   // Declared in creation order; destroyed in reverse: the session (whose GPU step works on the
   // mesh's device buffers) before the mesh, both before the presenter (their device), the

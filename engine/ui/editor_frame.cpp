@@ -134,12 +134,15 @@ void EditorApp::updateFlags() {
 
 bool EditorApp::frame() {
   arap::trace::Scope frameScope("frame", "frame");
-  // One frame in flight: the mesh buffers are written by the host below.
+  // Two frames in flight: this waits for the one recorded two frames ago, whose positions and
+  // flags buffers the host may write below (the others stay with the frame still in flight).
+  const std::uint32_t slot = presenter_->frameSlot();
   const std::optional<render::PassTimes> times = presenter_->waitForFrame();
   FrameSample sample;
   sample.frame = frame_;
-  if (times && !profile_.frames.empty()) {
-    auto& prev = profile_.frames.back();
+  const std::size_t timed = slotSample_[slot];  // the sample of the frame those times are of
+  if (times && timed < profile_.frames.size()) {
+    auto& prev = profile_.frames[timed];
     prev.normalsMs = times->normals;
     prev.sceneMs = times->scene;
     prev.ssaoMs = times->ssao;
@@ -229,6 +232,7 @@ bool EditorApp::frame() {
   if (quitDialog_) drawQuitDialog();
   drawOverlay();
   ImGui::Render();
+  sample.overlayVertices = ImGui::GetDrawData()->TotalVtxCount;
   notePanels();
   panelScope.reset();
 
@@ -251,6 +255,7 @@ bool EditorApp::frame() {
   }
   if (auto w = autosave(); !w) std::fprintf(stderr, "autosave: %s\n", w.error().message.c_str());
   sample.rssMiB = double(residentBytes()) / double(1 << 20);
+  slotSample_[slot] = profile_.frames.size();
   profile_.frames.push_back(sample);
   if (!frameHistory_.empty() || profile_.frames.size() > 1) {
     frameHistory_.push_back(float(

@@ -1,5 +1,7 @@
 // The editor's Dear ImGui panels. The layout follows the window, leaving the centre free:
-//   toolbox   left column, c = clamp(0.18 w, 200, 230) px wide, as tall as its content
+//   toolbox   left column, c = clamp(0.18 w, 200, 230) px wide, as tall as its content: five
+//             sections under headers, as many open as the window's height has room for
+//             (ToolboxSections), so that no tool is ever scrolled out of reach
 //   tutorial  top strip between the columns, translucent, clicks pass through
 //   profiler  right column, c wide; starts collapsed to its title bar when w < 900
 //   status    bottom line: the vertex under the cursor and what last happened; clicks pass
@@ -7,6 +9,7 @@
 // drawn in the last frame (notePanels), so a hidden or collapsed panel never takes a click
 // meant for the mesh.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -77,6 +80,13 @@ const char* kEnergies[] = {"spokes", "spokes_and_rims", "sr_arap"};
 const char* kWeights[] = {"cotan", "cotan_clamped", "uniform"};
 const char* kBackends[] = {"cpu", "gpu"};
 
+/// A button noted under its label for replays; true when pressed.
+bool noteButton(WidgetNotes& notes, const char* label) {
+  const bool pressed = ImGui::Button(label);
+  notes.note(label);
+  return pressed;
+}
+
 /// A combo whose items are noted as "LABEL/ITEM" (and the box as "LABEL") for replays.
 bool comboNoted(WidgetNotes& notes, const char* label, int& index, const char* const* items,
                 int count) {
@@ -125,159 +135,8 @@ void EditorApp::drawPanels() {
   const bool narrow = w < kNarrow;
   panels_.narrowChanged = narrow != panels_.narrow || panels_.narrowChanged;
   panels_.narrow = narrow;
-  const char* ellipsis = panels_.fullFont ? "\u2026" : "...";
 
-  placeColumn(0, column, h - status);
-  ImGui::Begin("Toolbox", nullptr, kFixed | ImGuiWindowFlags_AlwaysAutoResize);
-  // Fields as wide as the column allows beside labels of up to ~70 px ("iter/frame").
-  ImGui::PushItemWidth(std::floor(column - 90.0f));
-  ImGui::TextWrapped("%zu vertices, %zu faces", session_.model().rest.vertexCount(),
-                     session_.model().rest.faceCount());
-  // The solve runs on its own thread until converged; these set how it stops and how fast.
-  bool anderson = session_.solver().acceleration() == arap::Acceleration::Anderson;
-  if (ImGui::Checkbox("accelerate", &anderson))
-    session_.solver().setAcceleration(anderson ? arap::Acceleration::Anderson
-                                               : arap::Acceleration::None);
-  widgets_.note("accelerate");
-  float tolerance = float(tolerance_);
-  if (ImGui::InputFloat("tolerance", &tolerance, 0, 0, "%.1e"))
-    tolerance_ = std::max(0.0, double(tolerance));
-  widgets_.note("tolerance");
-  bool changed = comboNoted(widgets_, "backend", panels_.backend, kBackends, 2);
-  changed |= comboNoted(widgets_, "energy", panels_.energy, kEnergies, 3);
-  changed |= comboNoted(widgets_, "weights", panels_.weights, kWeights, 3);
-  if (session_.model().energyType == arap::EnergyType::SrArap) {
-    float alpha = float(session_.srAlpha());
-    // Applied when the slider is let go: each change rebuilds the model and its factor.
-    ImGui::SliderFloat("sr alpha", &alpha, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_Logarithmic);
-    if (ImGui::IsItemEdited()) session_.setSrAlpha(alpha);
-    changed |= ImGui::IsItemDeactivatedAfterEdit();
-    widgets_.note("sr alpha");
-  }
-  if (changed) applyModelSettings();
-  ImGui::Separator();
-  // The solver's state changes on its own (a factor lands, the solve converges): its lines sit
-  // in a box of fixed height so that the widgets below never move under a cursor or a click.
-  ImGui::BeginChild("solver state", {0, 3 * ImGui::GetTextLineHeightWithSpacing()}, false,
-                    ImGuiWindowFlags_NoScrollbar);
-  if (session_.solver().rebuilding())
-    ImGui::TextColored({1.0f, 0.8f, 0.3f, 1.0f}, "rebuilding factor%s", ellipsis);
-  else if (session_.solver().converging())
-    ImGui::TextColored({0.5f, 0.8f, 1.0f, 1.0f}, "converging: iteration %d, residual %.1e of %.0e",
-                       session_.solver().iterations(), session_.solver().residual(),
-                       session_.solver().convergeTolerance());
-  else if (session_.solver().converged())
-    ImGui::TextWrapped("converged after %d iterations", session_.solver().iterations());
-  else if (session_.solver().following())
-    ImGui::TextWrapped("solving (%zu free), iteration %d",
-                       session_.solver().system() ? session_.solver().system()->freeCount() : 0,
-                       session_.solver().iterations());
-  else
-    ImGui::TextWrapped("idle: %s", session_.solver().status().c_str());
-  if (const arap::System* s = session_.solver().system())
-    ImGui::TextWrapped("%s, factor %.0f ms", s->solverName().c_str(), s->factorizeMs());
-  ImGui::EndChild();
-  ImGui::Text("handles: %zu (current %d)", session_.state().handles.size(),
-              session_.state().currentHandle + 1);
-  drawHandlePanel();
-  ImGui::Separator();
-  const auto button = [&](const char* label) {
-    const bool pressed = ImGui::Button(label);
-    widgets_.note(label);
-    return pressed;
-  };
-  if (button("Lasso (R)")) tools_.onKey(kKeyR, kPress, 0);
-  flow("Brush (B)");
-  // Lit while the brush is the left button's tool.
-  const bool brushOn = tools_.brushOn();
-  if (brushOn)
-    ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
-  if (button("Brush (B)")) tools_.onKey(kKeyB, kPress, 0);
-  if (brushOn) ImGui::PopStyleColor();
-  flow("New handle (N)");
-  if (button("New handle (N)")) tools_.onKey(kKeyN, kPress, 0);
-  ImGui::BeginDisabled(!session_.undoStack().canUndo());
-  if (button("Undo")) undo();
-  ImGui::EndDisabled();
-  flow("Redo");
-  ImGui::BeginDisabled(!session_.undoStack().canRedo());
-  if (button("Redo")) redo();
-  ImGui::EndDisabled();
-  flow("Home (F)");
-  if (button("Home (F)")) homeView();
-  // Converges on the session's thread while frames keep coming (the solver state box shows
-  // how far it is); a second press stops it.
-  if (button("Converge")) {
-    SolverDriver& solver = session_.solver();
-    if (solver.converging()) {
-      solver.stopConverge();
-      setStatus("converge stopped after " + std::to_string(solver.iterations()) + " iterations");
-    } else {
-      solver.startConverge(kConvergeTolerance);
-      setStatus(solver.converging() ? std::string("converging") + ellipsis
-                                    : "nothing to converge: " + solver.status());
-    }
-  }
-  flow("Reset pose");
-  if (button("Reset pose")) {
-    session_.solver().resetPose();
-    poseDirty_ = true;
-    setStatus("pose reset to rest");
-  }
-  if (button("Reset constraints")) resetConstraints();
-  if (brushOn) {  // only while it is in hand: one row less for the rest of the time
-    float radius = float(tools_.brushRadius());
-    if (ImGui::SliderFloat("brush", &radius, float(ToolController::kMinBrushRadius),
-                           float(ToolController::kMaxBrushRadius), "%.0f px",
-                           ImGuiSliderFlags_Logarithmic))
-      tools_.setBrushRadius(radius);
-    widgets_.note("brush radius");
-  }
-  ImGui::Separator();
-  ImGui::Checkbox("SSAO", &panels_.ssao);
-  widgets_.note("SSAO");
-  flow("[] rest wire");
-  ImGui::Checkbox("rest wire", &settings_.showRest);
-  widgets_.note("rest wire");
-  ImGui::Checkbox("cheaper frames while moving", &panels_.lightWhileDragging);
-  widgets_.note("no SSAO while dragging");
-  ImGui::Checkbox("wireframe (L)", &settings_.showWire);
-  widgets_.note("wireframe");
-  ImGui::Checkbox("distortion map (M)", &panels_.distortion);
-  widgets_.note("distortion map");
-  if (button("Screenshot (F12)")) requestScreenshot();
-  ImGui::Separator();
-  if (button((std::string("Open") + ellipsis + "##open").c_str()))
-    browser_.open(FileBrowser::Mode::Open, session_.meshPath().has_parent_path()
-                                               ? session_.meshPath().parent_path()
-                                               : std::filesystem::path());
-  widgets_.note("Open");
-  flow("Save as...");
-  if (button((std::string("Save as") + ellipsis + "##saveas").c_str()))
-    browser_.open(FileBrowser::Mode::SaveAs,
-                  std::filesystem::absolute(panels_.scenarioPath).parent_path(),
-                  std::filesystem::path(panels_.scenarioPath).filename().string());
-  widgets_.note("Save as");
-  ImGui::PushItemWidth(-1);
-  ImGui::InputText("##mesh", panels_.meshPath, sizeof panels_.meshPath);
-  widgets_.note("mesh path");
-  if (button("Save mesh")) {
-    const auto path = std::filesystem::absolute(panels_.meshPath);
-    auto r = session_.saveMesh(path);
-    setStatus(r ? "saved " + path.string() : r.error().message, !r);
-  }
-  ImGui::InputText("##scenario", panels_.scenarioPath, sizeof panels_.scenarioPath);
-  widgets_.note("scenario path");
-  if (button("Save scenario (Ctrl+S)")) saveCurrent();
-  widgets_.note("Save scenario");
-  ImGui::PopItemWidth();
-  if (session_.undoStack().dirty()) ImGui::TextColored({1.0f, 0.6f, 0.4f, 1.0f}, "unsaved changes");
-  ImGui::TextDisabled("autosave:");
-  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
-  ImGui::TextWrapped("%s", autosavePath_.string().c_str());
-  ImGui::PopStyleColor();
-  ImGui::PopItemWidth();
-  ImGui::End();
+  drawToolbox(column, h - status);
 
   // The tutorial strip: between the columns, as tall as its text. Clicks go through it to the
   // mesh (the home view puts the mesh under it).
@@ -337,7 +196,194 @@ void EditorApp::drawPanels() {
   ImGui::End();
 }
 
+void EditorApp::drawToolbox(float column, float maxHeight) {
+  placeColumn(0, column, maxHeight);
+  // Rows a little tighter than ImGui's default (frame padding 3, item spacing 4): all five
+  // sections then fit a 1280×800 window.
+  const ImGuiStyle& style = ImGui::GetStyle();
+  ImGui::PushStyleVar(ImGuiStyleVar_FramePadding, {style.FramePadding.x, 2.0f});
+  ImGui::PushStyleVar(ImGuiStyleVar_ItemSpacing, {style.ItemSpacing.x, 3.0f});
+  ImGui::Begin("Toolbox", nullptr, kFixed | ImGuiWindowFlags_AlwaysAutoResize);
+  // Fields as wide as the column allows beside labels of up to ~70 px ("iter/frame").
+  ImGui::PushItemWidth(std::floor(column - 90.0f));
+  ImGui::TextWrapped("%zu vertices, %zu faces", session_.model().rest.vertexCount(),
+                     session_.model().rest.faceCount());
+  // Each section under a header; ToolboxSections keeps the open ones within the window.
+  std::array<float, kSectionCount> bodies{};
+  const auto section = [&](Section which, const char* label, void (EditorApp::*body)()) {
+    ToolboxSections& sections = panels_.sections;
+    ImGui::SetNextItemOpen(sections.open(which), ImGuiCond_Always);
+    const bool open = ImGui::CollapsingHeader(label);
+    widgets_.note(label);
+    sections.setOpen(which, open);
+    if (!open) return;
+    const float top = ImGui::GetCursorPosY();
+    (this->*body)();
+    bodies[std::size_t(which)] = ImGui::GetCursorPosY() - top;
+  };
+  section(Section::Solver, "Solver", &EditorApp::drawSolverSection);
+  section(Section::Handles, "Handles", &EditorApp::drawHandlePanel);
+  section(Section::Tools, "Tools", &EditorApp::drawToolsSection);
+  section(Section::View, "View", &EditorApp::drawViewSection);
+  section(Section::Files, "Files", &EditorApp::drawFilesSection);
+  ImGui::PopItemWidth();
+  const float height = ImGui::GetCursorPosY() - style.ItemSpacing.y + style.WindowPadding.y;
+  ImGui::End();
+  ImGui::PopStyleVar(2);
+  // Measured as drawn this frame; a section closed or opened here shows from the next one.
+  panels_.sections.fit(height, maxHeight, bodies);
+}
+
+void EditorApp::drawSolverSection() {
+  const char* ellipsis = panels_.fullFont ? "\u2026" : "...";
+  // The solve runs on its own thread until converged; these set how it stops and how fast.
+  bool anderson = session_.solver().acceleration() == arap::Acceleration::Anderson;
+  if (ImGui::Checkbox("accelerate", &anderson))
+    session_.solver().setAcceleration(anderson ? arap::Acceleration::Anderson
+                                               : arap::Acceleration::None);
+  widgets_.note("accelerate");
+  float tolerance = float(tolerance_);
+  if (ImGui::InputFloat("tolerance", &tolerance, 0, 0, "%.1e"))
+    tolerance_ = std::max(0.0, double(tolerance));
+  widgets_.note("tolerance");
+  bool changed = comboNoted(widgets_, "backend", panels_.backend, kBackends, 2);
+  changed |= comboNoted(widgets_, "energy", panels_.energy, kEnergies, 3);
+  changed |= comboNoted(widgets_, "weights", panels_.weights, kWeights, 3);
+  if (session_.model().energyType == arap::EnergyType::SrArap) {
+    float alpha = float(session_.srAlpha());
+    // Applied when the slider is let go: each change rebuilds the model and its factor.
+    ImGui::SliderFloat("sr alpha", &alpha, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_Logarithmic);
+    if (ImGui::IsItemEdited()) session_.setSrAlpha(alpha);
+    changed |= ImGui::IsItemDeactivatedAfterEdit();
+    widgets_.note("sr alpha");
+  }
+  if (changed) applyModelSettings();
+  ImGui::Separator();
+  // The solver's state changes on its own (a factor lands, the solve converges): its lines sit
+  // in a box of fixed height so that the widgets below never move under a cursor or a click.
+  ImGui::BeginChild("solver state", {0, 3 * ImGui::GetTextLineHeightWithSpacing()}, false,
+                    ImGuiWindowFlags_NoScrollbar);
+  if (session_.solver().rebuilding())
+    ImGui::TextColored({1.0f, 0.8f, 0.3f, 1.0f}, "rebuilding factor%s", ellipsis);
+  else if (session_.solver().converging())
+    ImGui::TextColored({0.5f, 0.8f, 1.0f, 1.0f}, "converging: iteration %d, residual %.1e of %.0e",
+                       session_.solver().iterations(), session_.solver().residual(),
+                       session_.solver().convergeTolerance());
+  else if (session_.solver().converged())
+    ImGui::TextWrapped("converged after %d iterations", session_.solver().iterations());
+  else if (session_.solver().following())
+    ImGui::TextWrapped("solving (%zu free), iteration %d",
+                       session_.solver().system() ? session_.solver().system()->freeCount() : 0,
+                       session_.solver().iterations());
+  else
+    ImGui::TextWrapped("idle: %s", session_.solver().status().c_str());
+  if (const arap::System* s = session_.solver().system())
+    ImGui::TextWrapped("%s, factor %.0f ms", s->solverName().c_str(), s->factorizeMs());
+  ImGui::EndChild();
+}
+
+void EditorApp::drawToolsSection() {
+  const char* ellipsis = panels_.fullFont ? "\u2026" : "...";
+  if (noteButton(widgets_, "Lasso (R)")) tools_.onKey(kKeyR, kPress, 0);
+  flow("Brush (B)");
+  // Lit while the brush is the left button's tool.
+  const bool brushOn = tools_.brushOn();
+  if (brushOn)
+    ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
+  if (noteButton(widgets_, "Brush (B)")) tools_.onKey(kKeyB, kPress, 0);
+  if (brushOn) ImGui::PopStyleColor();
+  flow("New handle (N)");
+  if (noteButton(widgets_, "New handle (N)")) tools_.onKey(kKeyN, kPress, 0);
+  ImGui::BeginDisabled(!session_.undoStack().canUndo());
+  if (noteButton(widgets_, "Undo")) undo();
+  ImGui::EndDisabled();
+  flow("Redo");
+  ImGui::BeginDisabled(!session_.undoStack().canRedo());
+  if (noteButton(widgets_, "Redo")) redo();
+  ImGui::EndDisabled();
+  flow("Home (F)");
+  if (noteButton(widgets_, "Home (F)")) homeView();
+  // Converges on the session's thread while frames keep coming (the solver state box shows
+  // how far it is); a second press stops it.
+  if (noteButton(widgets_, "Converge")) {
+    SolverDriver& solver = session_.solver();
+    if (solver.converging()) {
+      solver.stopConverge();
+      setStatus("converge stopped after " + std::to_string(solver.iterations()) + " iterations");
+    } else {
+      solver.startConverge(kConvergeTolerance);
+      setStatus(solver.converging() ? std::string("converging") + ellipsis
+                                    : "nothing to converge: " + solver.status());
+    }
+  }
+  flow("Reset pose");
+  if (noteButton(widgets_, "Reset pose")) {
+    session_.solver().resetPose();
+    poseDirty_ = true;
+    setStatus("pose reset to rest");
+  }
+  if (noteButton(widgets_, "Reset constraints")) resetConstraints();
+  if (brushOn) {  // only while it is in hand: one row less for the rest of the time
+    float radius = float(tools_.brushRadius());
+    if (ImGui::SliderFloat("brush", &radius, float(ToolController::kMinBrushRadius),
+                           float(ToolController::kMaxBrushRadius), "%.0f px",
+                           ImGuiSliderFlags_Logarithmic))
+      tools_.setBrushRadius(radius);
+    widgets_.note("brush radius");
+  }
+}
+
+void EditorApp::drawViewSection() {
+  ImGui::Checkbox("SSAO", &panels_.ssao);
+  widgets_.note("SSAO");
+  flow("[] rest wire");
+  ImGui::Checkbox("rest wire", &settings_.showRest);
+  widgets_.note("rest wire");
+  ImGui::Checkbox("cheaper frames while moving", &panels_.lightWhileDragging);
+  widgets_.note("no SSAO while dragging");
+  ImGui::Checkbox("wireframe (L)", &settings_.showWire);
+  widgets_.note("wireframe");
+  ImGui::Checkbox("distortion map (M)", &panels_.distortion);
+  widgets_.note("distortion map");
+  if (noteButton(widgets_, "Screenshot (F12)")) requestScreenshot();
+}
+
+void EditorApp::drawFilesSection() {
+  const char* ellipsis = panels_.fullFont ? "\u2026" : "...";
+  if (noteButton(widgets_, (std::string("Open") + ellipsis + "##open").c_str()))
+    browser_.open(FileBrowser::Mode::Open, session_.meshPath().has_parent_path()
+                                               ? session_.meshPath().parent_path()
+                                               : std::filesystem::path());
+  widgets_.note("Open");
+  flow("Save as...");
+  if (noteButton(widgets_, (std::string("Save as") + ellipsis + "##saveas").c_str()))
+    browser_.open(FileBrowser::Mode::SaveAs,
+                  std::filesystem::absolute(panels_.scenarioPath).parent_path(),
+                  std::filesystem::path(panels_.scenarioPath).filename().string());
+  widgets_.note("Save as");
+  ImGui::PushItemWidth(-1);
+  ImGui::InputText("##mesh", panels_.meshPath, sizeof panels_.meshPath);
+  widgets_.note("mesh path");
+  if (noteButton(widgets_, "Save mesh")) {
+    const auto path = std::filesystem::absolute(panels_.meshPath);
+    auto r = session_.saveMesh(path);
+    setStatus(r ? "saved " + path.string() : r.error().message, !r);
+  }
+  ImGui::InputText("##scenario", panels_.scenarioPath, sizeof panels_.scenarioPath);
+  widgets_.note("scenario path");
+  if (noteButton(widgets_, "Save scenario (Ctrl+S)")) saveCurrent();
+  widgets_.note("Save scenario");
+  ImGui::PopItemWidth();
+  if (session_.undoStack().dirty()) ImGui::TextColored({1.0f, 0.6f, 0.4f, 1.0f}, "unsaved changes");
+  ImGui::TextDisabled("autosave:");
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
+  ImGui::TextWrapped("%s", autosavePath_.string().c_str());
+  ImGui::PopStyleColor();
+}
+
 void EditorApp::drawHandlePanel() {
+  ImGui::Text("handles: %zu (current %d)", session_.state().handles.size(),
+              session_.state().currentHandle + 1);
   if (session_.state().handles.empty()) return;
   int group =
       std::clamp(session_.state().currentHandle, 0, int(session_.state().handles.size()) - 1) + 1;

@@ -136,6 +136,42 @@ TEST(EditPanels, LassoInASmallWindowSelects) {
   }
 }
 
+// A window too short for the whole toolbox (it took ~800 px, and scrolled below), where one
+// section fits at a time: each is opened by its header, and its widgets are then on screen to
+// be clicked (a replay stops with an error on a widget it cannot see). The saved files show
+// that the clicks landed.
+TEST(EditPanels, EveryToolboxSectionIsReachableInAShortWindow) {
+  test::TempDir dir;
+  ScriptBuilder s;
+  s.frame = 4;  // the sections have settled for the window's height
+  s.clickWidget("Files");
+  s.typeInto("scenario path", (dir / "short.json").string());
+  ++s.frame;  // ImGui's text-input flag lags the field by two frames
+  s.clickWidget("Save scenario");
+  s.clickWidget("Solver");
+  s.clickWidget("weights");
+  s.clickWidget("weights/uniform");
+  s.clickWidget("View");
+  s.clickWidget("wireframe");
+  s.clickWidget("Tools");
+  s.clickWidget("Home (F)");
+  s.clickWidget("Files");
+  s.typeInto("mesh path", (dir / "short.obj").string());
+  ++s.frame;
+  s.clickWidget("Save mesh");
+  s.file("save_scenario", dir / "direct.json");
+  ++s.frame;
+  s.quit();
+  RUN_REPLAY(r, dir, s, 1000, 360, "");  // room for one section beside the headers
+  auto saved = arap::loadScenario(dir / "short.json");
+  ASSERT_TRUE(saved) << r.err;
+  auto after = arap::loadScenario(dir / "direct.json");
+  ASSERT_TRUE(after) << r.err;
+  EXPECT_EQ(after->weights, arap::WeightType::Uniform);  // the Solver section's combo
+  EXPECT_NE(r.err.find("saved " + (dir / "short.json").string()), std::string::npos) << r.err;
+  EXPECT_TRUE(arap::readMesh(dir / "short.obj")) << r.err;  // the last Files visit
+}
+
 // A small tube as small.obj and its bend scenario as small.json in `dir`; the scenario names an
 // iteration count, which a save must leave out.
 void writeSmallScenario(const std::filesystem::path& dir, arap::Mesh& small, arap::Scenario& bend) {

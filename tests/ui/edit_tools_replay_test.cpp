@@ -169,9 +169,10 @@ TEST(EditToolsReplay, WireframeOfTheMeshTogglesWithLAndTheCheckbox) {
   s.frame += 4;
   s.file("screenshot", dir / "off.png");
   ++s.frame;
-  // The toolbox's checkbox does what L does.
+  // The toolbox's checkbox does what L does; at this height its section starts closed.
   tap(s, "TAB");
   s.frame += 2;
+  s.clickWidget("View");
   s.clickWidget("wireframe");
   tap(s, "TAB");
   s.move({-20, -20});
