@@ -20,6 +20,9 @@ struct FrameSample {
   // GPU passes (timestamps) of this frame's render.
   double normalsMs = 0, sceneMs = 0, ssaoMs = 0, blurMs = 0, compositeMs = 0;
   double rssMiB = 0;  // the process's resident memory at the end of the frame; 0: unknown
+  // Vertices of the panels and the view's marks (Dear ImGui's draw data): triangles the
+  // device sets up beside the mesh's.
+  int overlayVertices = 0;
 };
 
 /// The process's resident set size in bytes (/proc/self/statm); 0 where it cannot be read.

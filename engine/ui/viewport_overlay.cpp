@@ -4,9 +4,11 @@
 // the view: one frame drawn without the panels and the cursor's marks.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <numeric>
 #include <system_error>
+#include <vector>
 
 #include <imgui.h>
 
@@ -113,25 +115,39 @@ void EditorApp::drawOverlay() {
 void EditorApp::drawPoints(ImDrawList* draw) {
   // Handle vertices as points, so that a one-vertex handle is visible; those facing away are
   // left out (their normal points away from the eye). The current group is brighter.
+  // A large handle has thousands of points, and on a CPU rasteriser their triangles cost as
+  // much as the mesh's: each is two plain quads (the dark one under the bright one reads as its
+  // outline; with anti-aliased fringes and a stroked outline it took about 30 triangles), and
+  // only one point is drawn per 2 × 2 pixel cell, where more would cover the same pixels.
   const arap::Positions& pose = session_.pose();
   if (vertexNormals_.size() != std::size_t(pose.rows())) return;
+  const ImDrawListFlags aa = draw->Flags;
+  draw->Flags &= ~(ImDrawListFlags_AntiAliasedFill | ImDrawListFlags_AntiAliasedLines);
+  const int cellsX = int(camera_.width) / 2 + 1, cellsY = int(camera_.height) / 2 + 1;
+  std::vector<std::uint8_t> taken(std::size_t(cellsX) * std::size_t(cellsY), 0);
   std::size_t budget = 200000;  // points per frame; beyond that the colours show the handle
-  for (std::size_t g = 0; g < session_.state().handles.size(); ++g) {
+  for (std::size_t g = 0; g < session_.state().handles.size() && budget > 0; ++g) {
     const bool current = int(g) == session_.state().currentHandle;
     const ImU32 fill = current ? IM_COL32(255, 170, 60, 255) : IM_COL32(220, 130, 50, 220);
     for (auto v : session_.state().handles[g].vertices) {
-      if (budget == 0) return;
+      if (budget == 0) break;
       --budget;
       const glm::dvec3 p = at(pose, v);
       if (glm::dot(glm::dvec3(vertexNormals_[v]), camera_.eye - p) < 0) continue;
       const glm::dvec3 s = camera_.project(p);
-      if (s.z < 0 || s.z > 1) continue;
-      draw->AddRectFilled({float(s.x) - 2.5f, float(s.y) - 2.5f},
-                          {float(s.x) + 2.5f, float(s.y) + 2.5f}, fill);
-      draw->AddRect({float(s.x) - 2.5f, float(s.y) - 2.5f}, {float(s.x) + 2.5f, float(s.y) + 2.5f},
-                    IM_COL32(60, 30, 0, 255));
+      if (s.z < 0 || s.z > 1 || s.x < 0 || s.y < 0 || s.x >= camera_.width ||
+          s.y >= camera_.height)
+        continue;
+      std::uint8_t& cell = taken[std::size_t(int(s.y) / 2) * std::size_t(cellsX) +
+                                 std::size_t(int(s.x) / 2)];
+      if (cell) continue;
+      cell = 1;
+      const float x = float(s.x), y = float(s.y);
+      draw->AddRectFilled({x - 3.0f, y - 3.0f}, {x + 3.0f, y + 3.0f}, IM_COL32(60, 30, 0, 255));
+      draw->AddRectFilled({x - 2.0f, y - 2.0f}, {x + 2.0f, y + 2.0f}, fill);
     }
   }
+  draw->Flags = aa;
 }
 
 void EditorApp::drawDistortion(ImDrawList* draw) {
