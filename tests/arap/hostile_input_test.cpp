@@ -51,7 +51,7 @@ TEST(HostileInput, DeeplyNestedScenarioValueIsRefusedBriefly) {
   auto s = arap::parseScenario(R"({"mesh":"m.obj","energy":[[1,2],[3]]})", "s.json");
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().message,
-            "s.json: unknown energy an array (spokes, spokes_and_rims or sr_arap)");
+            "s.json: unknown energy an array (spokes, spokes_and_rims, sr_arap or elements)");
 }
 
 // Defect 13: an unknown energy or weight echoed a 100 KB value.
