@@ -31,12 +31,15 @@ struct DeformArgs {
 
 bool writableMeshExtension(const std::filesystem::path& p) {
   const std::string ext = arap::lowerExtension(p);
-  return ext == ".obj" || ext == ".ply";
+  return ext == ".obj" || ext == ".ply" || ext == ".mesh" || ext == ".msh" || ext == ".node" ||
+         ext == ".ele";
 }
 
 int runDeform(const DeformArgs& args) {
   if (!args.output.empty() && !writableMeshExtension(args.output))
-    return badInput("-o " + args.output + ": the output must end in .obj or .ply");
+    return badInput("-o " + args.output +
+                    ": the output must end in .obj or .ply (or, for a volume, .mesh, .msh, "
+                    ".node or .ele)");
   auto backend = parseBackend(args.backend);
   if (!backend) return badInput(backend.error().message);
   if (args.tolerance < 0 || !std::isfinite(args.tolerance))

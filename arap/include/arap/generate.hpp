@@ -23,4 +23,9 @@ Mesh makeTube(int segments = 64, int sides = 24);
 /// the boundary surface.
 Mesh makeTetBar(int nx = 32, int ny = 4, int nz = 4);
 
+/// A flat L in the plane z = 0: the arm [0, 2] × [0, 0.5] and the leg [0, 0.5] × [0.5, 2], cut
+/// into square cells of side 2 / `cells` (a multiple of 4), each split into two triangles facing
+/// +z. Vertices are numbered row by row (x fastest).
+Mesh makePlanarL(int cells = 32);
+
 }  // namespace arap

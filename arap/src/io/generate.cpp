@@ -1,8 +1,10 @@
 // Scenario and mesh generators: the bend rule of the shared scenarios, and the default mesh.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -109,6 +111,33 @@ Mesh makeTetBar(int nx, int ny, int nz) {
           ++row;
         }
   return makeVolumeMesh(std::move(p), std::move(t));
+}
+
+Mesh makePlanarL(int cells) {
+  const double h = 2.0 / cells;
+  const int width = cells / 4;  // the arm's and the leg's width, in cells
+  // A grid point (i, j) is in the L when one of its cells is.
+  auto inside = [&](int i, int j) { return j <= width || i <= width; };
+  std::vector<std::int64_t> id((cells + 1) * (cells + 1), -1);
+  std::vector<double> xyz;
+  for (int j = 0; j <= cells; ++j)
+    for (int i = 0; i <= cells; ++i)
+      if (inside(i, j)) {
+        id[j * (cells + 1) + i] = static_cast<std::int64_t>(xyz.size() / 3);
+        xyz.insert(xyz.end(), {i * h, j * h, 0.0});
+      }
+  std::vector<std::uint32_t> tri;
+  auto at = [&](int i, int j) { return static_cast<std::uint32_t>(id[j * (cells + 1) + i]); };
+  for (int j = 0; j < cells; ++j)
+    for (int i = 0; i < cells; ++i) {
+      if (j >= width && i >= width) continue;  // the cell is outside the L
+      tri.insert(tri.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      tri.insert(tri.end(), {at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  Mesh m;
+  m.positions = Eigen::Map<const Positions>(xyz.data(), static_cast<Eigen::Index>(xyz.size() / 3), 3);
+  m.triangles = Eigen::Map<const Triangles>(tri.data(), static_cast<Eigen::Index>(tri.size() / 3), 3);
+  return m;
 }
 
 }  // namespace arap
