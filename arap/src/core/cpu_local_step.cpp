@@ -73,7 +73,9 @@ class CpuLocalStep final : public LocalStep {
     Rotations& rot = out.rotations ? *out.rotations : scratch_;
     rot.resize(n, 9);
     const bool rims = rims_;
-    const bool smooth = model_.energyType == EnergyType::SrArap;
+    // (A volume's model has no smoothing coefficients: sr_arap is refused there.)
+    const bool smooth =
+        model_.energyType == EnergyType::SrArap && !model_.rotationSmoothing.empty();
     const bool wantEnergy = out.energy != nullptr;
     if (out.rhs) out.rhs->resize(n, 3);
     // One partial sum per chunk, added in order: the energy does not depend on scheduling.
