@@ -19,9 +19,9 @@ if(EXISTS ${ARAP_SCRIPT_SOURCE})
   if(ARAP_GLFW_INCLUDE_DIR)  # only for key codes, where script.cpp still takes them from GLFW
     target_include_directories(arap_fuzz_targets SYSTEM PRIVATE ${ARAP_GLFW_INCLUDE_DIR})
   endif()
-  set(ARAP_FUZZ_TARGETS obj ply off stl scenario script)
+  set(ARAP_FUZZ_TARGETS obj ply off stl medit gmsh tetgen scenario script)
 else()
-  set(ARAP_FUZZ_TARGETS obj ply off stl scenario)
+  set(ARAP_FUZZ_TARGETS obj ply off stl medit gmsh tetgen scenario)
 endif()
 
 add_executable(fuzz_replay replay.cpp)

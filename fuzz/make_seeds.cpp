@@ -116,7 +116,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path out = argv[1], repo = argv[2], shared = argv[3];
-  for (const char* target : {"obj", "ply", "off", "stl", "scenario", "script"})
+  for (const char* target :
+       {"obj", "ply", "off", "stl", "medit", "gmsh", "tetgen", "scenario", "script"})
     fs::create_directories(out / target);
 
   std::vector<std::pair<std::string, arap::Mesh>> meshes = {{"tube", arap::makeTube(6, 4)}};
@@ -139,6 +140,34 @@ int main(int argc, char** argv) {
     write(out / "stl" / (name + "_ascii.stl"), asciiStl(mesh));
     write(out / "stl" / (name + "_binary.stl"), binaryStl(mesh));
   }
+  // Volumes in their own formats as written here, and forms the writers never use: Gmsh 2.2,
+  // several node blocks, skipped sections, TetGen numbered from 1 with attributes.
+  const arap::Mesh bar = arap::makeTetBar(3, 1, 1);
+  write(out / "medit" / "bar.mesh", *arap::formatMesh("bar.mesh", bar));
+  write(out / "medit" / "tube.mesh", *arap::formatMesh("tube.mesh", meshes.front().second));
+  write(out / "medit" / "forms.mesh",
+        "# forms\nMeshVersionFormatted 1\nDimension\n2\nVertices 4\n0 0 1\n1 0 1\n1 1 1\n"
+        "0 1 1\nEdges 1 1 2 0\nCorners 1 1\nTriangles 2\n1 2 3 0\n1 3 4 0\nEnd\n");
+  write(out / "gmsh" / "bar.msh", *arap::formatMesh("bar.msh", bar));
+  write(out / "gmsh" / "tube.msh", *arap::formatMesh("tube.msh", meshes.front().second));
+  write(out / "gmsh" / "v22.msh",
+        "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n3 1 \"v\"\n"
+        "$EndPhysicalNames\n$Nodes\n5\n10 0 0 0\n7 1 0 0\n30 0 1 0\n4 0 0 1\n5 1 1 1\n"
+        "$EndNodes\n$Elements\n3\n1 15 2 0 1 10\n2 4 2 1 1 10 7 30 4\n3 11 0 10 7 30 5 4 4 4 "
+        "4 4 4\n$EndElements\n");
+  write(out / "gmsh" / "blocks.msh",
+        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 0 1\n1 0 0 0 1 1 1 0 0\n"
+        "$EndEntities\n$Nodes\n2 4 1 9\n2 1 1 2\n9\n3\n0 0 0 0.5 0.5\n1 0 0 0.5 0.5\n"
+        "3 1 0 2\n1\n2\n0 1 0\n0 0 1\n$EndNodes\n$Elements\n2 2 1 2\n1 1 1 1\n1 9 3\n"
+        "3 1 4 1\n2 9 3 1 2\n$EndElements\n");
+  if (auto files = arap::formatMeshFiles("bar.node", bar))
+    write(out / "tetgen" / "bar",
+          (*files)[0].contents + std::string(1, '\0') + (*files)[1].contents);
+  write(out / "tetgen" / "forms",
+        std::string("# points\n5 3 1 1\n1 0 0 0 9 1\n2 1 0 0 9 1\n3 0 1 0 9 0\n4 0 0 1 9 1\n"
+                    "5 0 0 -1 9 1\n") +
+            '\0' + "2 4 1\n1 1 2 3 4 7\n2 1 3 2 5 7 # second\n");
+
   // OBJ forms the writer never uses: polygons, negative and forward indices, vt/vn, groups.
   write(out / "obj" / "forms.obj",
         "# forms\no part\ng a\nv 0 0 0\nv 1 0 0 1\nv 1 1 0 0.5 0.5 0.5\nv 0 1 0\nvt 0 0\nvt 1 0\n"

@@ -11,7 +11,7 @@ build=$(cd "${1:?usage: fuzz/run.sh BUILD_DIR [SECONDS] [TARGET...]}" && pwd)
 seconds=${2:-45}
 shift $(($# < 2 ? $# : 2))
 targets=("$@")
-if [ "${#targets[@]}" -eq 0 ]; then targets=(obj ply off stl scenario script); fi
+if [ "${#targets[@]}" -eq 0 ]; then targets=(obj ply off stl medit gmsh tetgen scenario script); fi
 shared=${ARAP_SHARED_DIR:-$here/../../shared}
 work=$build/fuzz-work
 export LSAN_OPTIONS="suppressions=$here/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"

@@ -11,8 +11,8 @@
 
 namespace arap::fuzz {
 
-/// Target names: obj, ply, off, stl, scenario, and script where the editor's script parser is
-/// built in.
+/// Target names: obj, ply, off, stl, medit, gmsh, tetgen (.node text, a NUL byte, .ele text),
+/// scenario, and script where the editor's script parser is built in.
 const std::vector<std::string_view>& targetNames();
 
 /// Runs one input through `target`; returns false for an unknown target name.

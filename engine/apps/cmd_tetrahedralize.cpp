@@ -133,8 +133,8 @@ std::string formatSmesh(const arap::Mesh& mesh) {
            shortest(mesh.positions(v, 1)) + ' ' + shortest(mesh.positions(v, 2)) + '\n';
   out += std::to_string(mesh.faceCount()) + " 0\n";
   for (Eigen::Index f = 0; f < mesh.triangles.rows(); ++f)
-    out += "3 " + std::to_string(mesh.triangles(f, 0)) + ' ' + std::to_string(mesh.triangles(f, 1)) +
-           ' ' + std::to_string(mesh.triangles(f, 2)) + '\n';
+    out += "3 " + std::to_string(mesh.triangles(f, 0)) + ' ' +
+           std::to_string(mesh.triangles(f, 1)) + ' ' + std::to_string(mesh.triangles(f, 2)) + '\n';
   return out + "0\n0\n";
 }
 
@@ -169,7 +169,8 @@ arap::Result<arap::Mesh> runGmsh(const fs::path& program, const arap::Mesh& surf
   const fs::path geo = scratch / "volume.geo";
   const fs::path out = scratch / "volume.msh";
   // The surface's triangles are kept as the boundary; the volume inside them is meshed.
-  std::string script = "Merge \"" + stl.string() + "\";\nSurface Loop(1) = {1};\nVolume(1) = {1};\n";
+  std::string script =
+      "Merge \"" + stl.string() + "\";\nSurface Loop(1) = {1};\nVolume(1) = {1};\n";
   if (maxVolume > 0) {
     // The edge of a regular tetrahedron of that volume: V = h³ / (6√2).
     script += "Mesh.MeshSizeMax = " + shortest(std::cbrt(6.0 * std::sqrt(2.0) * maxVolume)) + ";\n";

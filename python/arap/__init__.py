@@ -30,13 +30,15 @@ __all__ = [
     "deform",
     "load_scenario",
     "read_mesh",
+    "read_volume",
     "render",
     "write_mesh",
 ]
 
 
 def read_mesh(path):
-    """Reads a mesh file: OBJ, PLY (ASCII or binary), OFF or STL, by extension.
+    """Reads a mesh file: OBJ, PLY (ASCII or binary), OFF, STL, or a volume format (Medit .mesh,
+    TetGen .node/.ele, Gmsh .msh), by extension; a volume's ``F`` is its boundary surface.
 
     Returns ``(V, F)``: (n, 3) float64 positions in the file's vertex order (nothing welded,
     except STL, whose corners are welded by exact position) and (m, 3) int64 triangles
@@ -46,14 +48,29 @@ def read_mesh(path):
     return _arap.read_mesh(_os.fspath(path))
 
 
-def write_mesh(path, V, F):
-    """Writes ``V`` (n, 3) and ``F`` (m, 3) as OBJ or PLY (by extension), atomically.
+def read_volume(path):
+    """Reads a tetrahedral mesh: Medit .mesh, TetGen .node/.ele (either names the pair) or Gmsh
+    .msh (2.2 or 4.1 ASCII).
 
-    Coordinates are written in the shortest digits that read back to the same double, so
-    ``read_mesh`` gives back exactly ``V``. Raises ValueError for bad arrays or an extension
-    other than .obj/.ply, OSError when the file cannot be written.
+    Returns ``(V, T, F)``: (n, 3) float64 positions in the file's vertex order, (t, 4) int64
+    tetrahedra in the file's order, and (m, 3) int64 boundary triangles facing outward.
+    Raises OSError when the file cannot be read, ValueError when its contents are broken or it
+    holds a surface (no tetrahedra).
     """
-    _arap.write_mesh(_os.fspath(path), V, F)
+    return _arap.read_volume(_os.fspath(path))
+
+
+def write_mesh(path, V, F=None, T=None):
+    """Writes ``V`` (n, 3) with ``F`` (m, 3) triangles or ``T`` (t, 4) tetrahedra, atomically.
+
+    By extension: .obj, .ply, .mesh, .msh, or .node/.ele (TetGen: both files are written). A
+    volume (``T``) written to .obj or .ply is its boundary surface, with every vertex.
+    Coordinates are written in the shortest digits that read back to the same double, so
+    ``read_mesh``/``read_volume`` give back exactly ``V``. Raises ValueError for bad arrays,
+    both or neither of ``F`` and ``T``, or an extension not listed, OSError when the file cannot
+    be written.
+    """
+    _arap.write_mesh(_os.fspath(path), V, F, T)
 
 
 def load_scenario(path, mesh_root=""):

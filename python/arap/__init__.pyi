@@ -9,6 +9,7 @@ import numpy.typing as npt
 _Path = Union[str, os.PathLike[str]]
 _Points = npt.ArrayLike  # (n, 3) numbers, converted to float64
 _Faces = npt.ArrayLike  # (m, 3) integer vertex indices
+_Tets = npt.ArrayLike  # (t, 4) integer vertex indices
 _Indices = npt.ArrayLike  # 1-D integer vertex indices
 _Vec3 = Union[Sequence[float], npt.NDArray[np.floating[Any]]]
 _Target = Union["Transform", Mapping[str, Any], _Vec3]
@@ -93,7 +94,10 @@ class Solver:
     def ordering(self) -> str: ...
 
 def read_mesh(path: _Path) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]: ...
-def write_mesh(path: _Path, V: _Points, F: _Faces) -> None: ...
+def read_volume(path: _Path) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64],
+                                      npt.NDArray[np.int64]]: ...
+def write_mesh(path: _Path, V: _Points, F: Optional[_Faces] = None,
+               T: Optional[_Tets] = None) -> None: ...
 def load_scenario(path: _Path, mesh_root: _Path = "") -> Scenario: ...
 def deform(scenario: Union[_Path, Scenario], *, tolerance: float = 1e-8,
            max_iterations: Optional[int] = None, accel: str = "anderson",

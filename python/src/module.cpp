@@ -17,6 +17,7 @@
 
 #include "arap/mesh_io.hpp"
 #include "arap/scenario.hpp"
+#include "arap/volume.hpp"
 #include "deform_job.hpp"
 #include "deform_report.hpp"
 #include "render.hpp"
@@ -147,6 +148,29 @@ arap::Mesh toMesh(py::handle vertices, py::handle faces) {
   return mesh;
 }
 
+/// V (n, 3) and T (t, 4) as a volume mesh: indices in range, its faces the boundary surface.
+arap::Mesh toVolume(py::handle vertices, py::handle tets) {
+  arap::Positions positions = toPositions(vertices, "V");
+  if (positions.rows() == 0) throw py::value_error("V has no vertices");
+  IndexArray t = toIndices(tets, "T");
+  if (t.ndim() != 2 || t.shape(1) != 4)
+    throw py::value_error("T must be a (t, 4) array of vertex indices, got shape " + shapeOf(t));
+  if (t.shape(0) == 0) throw py::value_error("T has no tetrahedra");
+  const auto n = static_cast<std::uint64_t>(positions.rows());
+  arap::Tetrahedra tetrahedra(t.shape(0), 4);
+  const std::int64_t* idx = t.data();
+  for (py::ssize_t k = 0; k < t.size(); ++k) {
+    if (idx[k] < 0 || static_cast<std::uint64_t>(idx[k]) >= n)
+      throw py::value_error("T[" + std::to_string(k / 4) + ", " + std::to_string(k % 4) +
+                            "] = " + std::to_string(idx[k]) + " is out of range (V has " +
+                            std::to_string(n) + " vertices)");
+    tetrahedra.data()[k] = static_cast<std::uint32_t>(idx[k]);
+  }
+  arap::Mesh mesh = arap::makeVolumeMesh(std::move(positions), std::move(tetrahedra));
+  if (mesh.faceCount() == 0) throw py::value_error("T has no boundary faces");
+  return mesh;
+}
+
 py::array_t<double> positionsArray(const arap::Positions& p) {
   py::array_t<double> a({static_cast<py::ssize_t>(p.rows()), py::ssize_t{3}});
   std::memcpy(a.mutable_data(), p.data(), sizeof(double) * static_cast<std::size_t>(p.size()));
@@ -155,6 +179,13 @@ py::array_t<double> positionsArray(const arap::Positions& p) {
 
 py::array_t<std::int64_t> trianglesArray(const arap::Triangles& t) {
   py::array_t<std::int64_t> a({static_cast<py::ssize_t>(t.rows()), py::ssize_t{3}});
+  std::int64_t* out = a.mutable_data();
+  for (Eigen::Index k = 0; k < t.size(); ++k) out[k] = t.data()[k];
+  return a;
+}
+
+py::array_t<std::int64_t> tetrahedraArray(const arap::Tetrahedra& t) {
+  py::array_t<std::int64_t> a({static_cast<py::ssize_t>(t.rows()), py::ssize_t{4}});
   std::int64_t* out = a.mutable_data();
   for (Eigen::Index k = 0; k < t.size(); ++k) out[k] = t.data()[k];
   return a;
@@ -526,12 +557,36 @@ gives it (right-handed; the axis is normalised on use).)doc")
       py::arg("path"), "Reads a mesh; see arap.read_mesh.");
 
   m.def(
+      "read_volume",
+      [](const std::string& path) {
+        std::optional<arap::Result<arap::Mesh>> mesh;
+        {
+          py::gil_scoped_release release;
+          mesh.emplace(arap::readMesh(path));
+        }
+        if (!*mesh) raiseReadError(path, mesh->error());
+        if (!(*mesh)->isVolume())
+          throw py::value_error(path + ": a surface mesh, with no tetrahedra (see read_mesh)");
+        return py::make_tuple(positionsArray((*mesh)->positions),
+                              tetrahedraArray((*mesh)->tetrahedra),
+                              trianglesArray((*mesh)->triangles));
+      },
+      py::arg("path"), "Reads a tetrahedral mesh; see arap.read_volume.");
+
+  m.def(
       "write_mesh",
-      [](const std::string& path, py::handle vertices, py::handle faces) {
-        const arap::Mesh mesh = toMesh(vertices, faces);
+      [](const std::string& path, py::handle vertices, py::object faces, py::object tets) {
+        if (faces.is_none() == tets.is_none())
+          throw py::value_error("give F (a surface) or T (a volume, whose faces are its boundary)");
+        const arap::Mesh mesh = tets.is_none() ? toMesh(vertices, faces) : toVolume(vertices, tets);
         const std::string ext = arap::lowerExtension(path);
-        if (ext != ".obj" && ext != ".ply")
-          throw py::value_error(path + ": cannot write this format (expected .obj or .ply)");
+        if (ext != ".obj" && ext != ".ply" && ext != ".mesh" && ext != ".msh" && ext != ".node" &&
+            ext != ".ele")
+          throw py::value_error(path +
+                                ": cannot write this format (expected .obj, .ply, .mesh, .msh, "
+                                ".node or .ele)");
+        if ((ext == ".node" || ext == ".ele") && !mesh.isVolume())
+          throw py::value_error(path + ": TetGen files hold tetrahedra: give T");
         std::optional<arap::Result<void>> written;
         {
           py::gil_scoped_release release;
@@ -539,7 +594,8 @@ gives it (right-handed; the axis is normalised on use).)doc")
         }
         if (!*written) raiseOsError(unwritable(path), written->error().message);
       },
-      py::arg("path"), py::arg("V"), py::arg("F"), "Writes a mesh; see arap.write_mesh.");
+      py::arg("path"), py::arg("V"), py::arg("F") = py::none(), py::arg("T") = py::none(),
+      "Writes a mesh; see arap.write_mesh.");
 
   py::class_<PyScenario>(m, "Scenario", R"doc(
 A scenario file, loaded with arap.load_scenario: its mesh read and its indices checked.)doc")

@@ -92,9 +92,9 @@ TEST(CliTetrahedralize, NamesWhatToInstallWhenNoToolIsFound) {
   EXPECT_EQ(r.err,
             "error: neither tetgen nor gmsh is on PATH: install one (Debian: apt-get install "
             "tetgen, or apt-get install gmsh)\n");
-  const test::CliResult gmsh = test::runCli("tetrahedralize " + quote(dir / "tube.obj") +
-                                                " -o " + quote(dir / "t.mesh") + " --tool gmsh",
-                                            "PATH=" + (dir / "empty").string());
+  const test::CliResult gmsh = test::runCli(
+      "tetrahedralize " + quote(dir / "tube.obj") + " -o " + quote(dir / "t.mesh") + " --tool gmsh",
+      "PATH=" + (dir / "empty").string());
   EXPECT_EQ(gmsh.err, "error: gmsh is not on PATH: install it (Debian: apt-get install gmsh)\n");
   EXPECT_FALSE(std::filesystem::exists(dir / "t.mesh"));
 }

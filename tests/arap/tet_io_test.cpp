@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "arap/generate.hpp"
 #include "arap/mesh.hpp"
@@ -162,9 +162,8 @@ TEST(TetIo, SurfacesInVolumeFormats) {
   }
   arap::Result<void> tetgen = arap::writeMesh(dir / "tube.node", surface);
   ASSERT_FALSE(tetgen.ok());
-  EXPECT_EQ(tetgen.error().message,
-            (dir / "tube.node").string() +
-                ": TetGen files hold tetrahedra, and this mesh has none");
+  EXPECT_EQ(tetgen.error().message, (dir / "tube.node").string() +
+                                        ": TetGen files hold tetrahedra, and this mesh has none");
   EXPECT_FALSE(arap::formatMesh("x.ele", arap::makeTetBar(1, 1, 1)).ok());
 }
 
@@ -263,17 +262,19 @@ TEST_P(TetIoBadInput, NamesFileLineAndProblem) {
   EXPECT_EQ(readError(dir / c.name), (dir / c.name).string() + c.message);
 }
 
-const std::string kMeditHead = "MeshVersionFormatted 2\nDimension 3\nVertices 4\n"
-                               "0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n";
+const std::string kMeditHead =
+    "MeshVersionFormatted 2\nDimension 3\nVertices 4\n"
+    "0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n";
 const std::string kGmshHead = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
 const std::string kGmshNodes = "$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n";
 
 INSTANTIATE_TEST_SUITE_P(
     Messages, TetIoBadInput,
     ::testing::Values(
-        BadVolume{"binary.mesh", "\x01\x00\x00\x00", ":1: expected MeshVersionFormatted, found "
-                                                      "'\x01' (only ASCII .mesh is read; binary "
-                                                      "is .meshb)"},
+        BadVolume{"binary.mesh", "\x01\x00\x00\x00",
+                  ":1: expected MeshVersionFormatted, found "
+                  "'\x01' (only ASCII .mesh is read; binary "
+                  "is .meshb)"},
         BadVolume{"index.mesh", kMeditHead + "Tetrahedra 1\n1 2 3 5 0\nEnd\n",
                   ":9: vertex index 5 out of range (4 vertices, numbered from 1)"},
         BadVolume{"nan.mesh", "MeshVersionFormatted 2\nDimension 3\nVertices 1\n0 nan 0 0\n",
@@ -284,8 +285,7 @@ INSTANTIATE_TEST_SUITE_P(
                   ":10: bad index 'End' in entry 2 of 2 tetrahedra"},
         BadVolume{"order.mesh", "MeshVersionFormatted 2\nTetrahedra 1\n1 2 3 4 0\n",
                   ":2: a tetrahedra section before Vertices"},
-        BadVolume{"keyword.mesh", kMeditHead + "Bricks 1\n",
-                  ":8: unknown keyword 'Bricks'"},
+        BadVolume{"keyword.mesh", kMeditHead + "Bricks 1\n", ":8: unknown keyword 'Bricks'"},
         BadVolume{"dimension.mesh", "MeshVersionFormatted 2\nDimension 4\n",
                   ":2: Dimension 4 (expected 2 or 3)"},
         BadVolume{"index.ele", "1 4 0\n0 0 1 2 4\n",

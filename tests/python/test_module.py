@@ -74,7 +74,7 @@ def test_file_errors(tmp_path):
     V, F = grid(3, 3)
     with pytest.raises(OSError):
         arap.write_mesh(tmp_path / "no" / "such" / "folder.obj", V, F)
-    with pytest.raises(ValueError, match="expected .obj or .ply"):
+    with pytest.raises(ValueError, match="expected .obj, .ply, .mesh"):
         arap.write_mesh(tmp_path / "m.stl", V, F)
     with pytest.raises(FileNotFoundError):
         arap.load_scenario(tmp_path / "missing.json")

@@ -135,8 +135,10 @@ Mesh makePlanarL(int cells) {
       tri.insert(tri.end(), {at(i, j), at(i + 1, j + 1), at(i, j + 1)});
     }
   Mesh m;
-  m.positions = Eigen::Map<const Positions>(xyz.data(), static_cast<Eigen::Index>(xyz.size() / 3), 3);
-  m.triangles = Eigen::Map<const Triangles>(tri.data(), static_cast<Eigen::Index>(tri.size() / 3), 3);
+  m.positions =
+      Eigen::Map<const Positions>(xyz.data(), static_cast<Eigen::Index>(xyz.size() / 3), 3);
+  m.triangles =
+      Eigen::Map<const Triangles>(tri.data(), static_cast<Eigen::Index>(tri.size() / 3), 3);
   return m;
 }
 

@@ -33,7 +33,8 @@ class GmshReader {
     bool sawNodes = false;
     while (records_.nextRecord(record)) {
       const std::string_view name = sectionName(record);
-      if (name.empty()) return fail("expected a section ($Name), found " + quoted(nextToken(record)));
+      if (name.empty())
+        return fail("expected a section ($Name), found " + quoted(nextToken(record)));
       Result<void> ok = {};
       if (name == "Nodes") {
         if (sawNodes) return fail("a second $Nodes section");
@@ -79,8 +80,7 @@ class GmshReader {
   Result<void> expectEnd(std::string_view name) {
     std::string_view record;
     const std::string end = "End" + std::string(name);
-    if (!records_.nextRecord(record))
-      return makeError(file_ + ": file ends before $" + end);
+    if (!records_.nextRecord(record)) return makeError(file_ + ": file ends before $" + end);
     if (sectionName(record) != end)
       return fail("expected $" + end + ", found " + quoted(nextToken(record)) +
                   " (the section holds more than its count says)");
@@ -150,8 +150,8 @@ class GmshReader {
       long long tag = 0;
       if (Result<void> ok = integers(rest, {&tag}, "element"); !ok) return ok;
       const auto it = indexOf_.find(tag);
-      if (it == indexOf_.end()) return fail("element names node " + std::to_string(tag) +
-                                            ", which $Nodes does not list");
+      if (it == indexOf_.end())
+        return fail("element names node " + std::to_string(tag) + ", which $Nodes does not list");
       out.push_back(it->second);
     }
     return {};

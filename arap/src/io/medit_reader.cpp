@@ -29,14 +29,22 @@ struct SkippedSection {
   bool perDimension;
 };
 constexpr SkippedSection kSkipped[] = {
-    {"edges", 3, false},           {"quadrilaterals", 5, false},
-    {"hexahedra", 9, false},       {"prisms", 7, false},
-    {"pyramids", 6, false},        {"corners", 1, false},
-    {"ridges", 1, false},          {"requiredvertices", 1, false},
-    {"requirededges", 1, false},   {"requiredtriangles", 1, false},
-    {"requiredtetrahedra", 1, false}, {"requiredquadrilaterals", 1, false},
-    {"normals", 0, true},          {"tangents", 0, true},
-    {"normalatvertices", 2, false}, {"normalattrianglevertices", 3, false},
+    {"edges", 3, false},
+    {"quadrilaterals", 5, false},
+    {"hexahedra", 9, false},
+    {"prisms", 7, false},
+    {"pyramids", 6, false},
+    {"corners", 1, false},
+    {"ridges", 1, false},
+    {"requiredvertices", 1, false},
+    {"requirededges", 1, false},
+    {"requiredtriangles", 1, false},
+    {"requiredtetrahedra", 1, false},
+    {"requiredquadrilaterals", 1, false},
+    {"normals", 0, true},
+    {"tangents", 0, true},
+    {"normalatvertices", 2, false},
+    {"normalattrianglevertices", 3, false},
     {"tangentatedgevertices", 3, false},
 };
 
@@ -56,12 +64,12 @@ class MeditReader {
     do {
       const std::string keyword = lower(token);
       Result<void> ok = keyword == "meshversionformatted" ? Result<void>{}
-                        : keyword == "dimension"         ? readDimension()
-                        : keyword == "vertices"          ? readVertices()
-                        : keyword == "triangles"         ? readElements(3, triangles_, "triangles")
-                        : keyword == "tetrahedra"        ? readElements(4, tets_, "tetrahedra")
-                        : keyword == "end"               ? Result<void>{}
-                                                         : skipSection(token);
+                        : keyword == "dimension"          ? readDimension()
+                        : keyword == "vertices"           ? readVertices()
+                        : keyword == "triangles"          ? readElements(3, triangles_, "triangles")
+                        : keyword == "tetrahedra"         ? readElements(4, tets_, "tetrahedra")
+                        : keyword == "end"                ? Result<void>{}
+                                                          : skipSection(token);
       if (!ok) return ok.error();
       if (keyword == "end") break;
     } while (tokens_.nextToken(token));
@@ -73,8 +81,7 @@ class MeditReader {
   // The count (or number) after a keyword: a non-negative integer.
   Result<void> count(const char* what, long long& value) {
     std::string_view token;
-    if (!tokens_.nextToken(token))
-      return makeError(file_ + ": file ends before the " + what);
+    if (!tokens_.nextToken(token)) return makeError(file_ + ": file ends before the " + what);
     if (!parseInteger(token, value) || value < 0)
       return fail(std::string("expected the ") + what + ", found " + quoted(token));
     return {};

@@ -186,7 +186,8 @@ Result<Mesh> readMeshFromMemory(const std::string& name, std::string_view bytes)
   const std::string ext = lowerExtension(name);
   if (!isReadable(ext)) return makeError(name + ": unknown mesh format " + kReadable);
   if (isTetGen(ext))
-    return makeError(name + ": a TetGen mesh is two files (.node and .ele): read it from its files");
+    return makeError(name +
+                     ": a TetGen mesh is two files (.node and .ele): read it from its files");
   // A UTF-8 byte-order mark would otherwise glue itself to the first keyword, and the first
   // `v` line of an OBJ would be skipped as an unknown one. (Binary STL has no text to mark.)
   constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";

@@ -49,8 +49,9 @@ Result<Points> readNode(const std::string& file, std::string_view text) {
         !ok)
       return ok.error();
   }
-  if (count <= 0) return makeError(at(file, cursor, "no points (a point count of " +
-                                                        std::to_string(count) + ")"));
+  if (count <= 0)
+    return makeError(
+        at(file, cursor, "no points (a point count of " + std::to_string(count) + ")"));
   if (dimension != 3)
     return makeError(at(file, cursor, "dimension " + std::to_string(dimension) + " (expected 3)"));
   // No more attributes than the line could hold (a claimed count must not overflow below).
@@ -69,8 +70,9 @@ Result<Points> readNode(const std::string& file, std::string_view text) {
       return ok.error();
     if (v == 0) {
       if (number != 0 && number != 1)
-        return makeError(at(file, cursor, "the first point is numbered " +
-                                              std::to_string(number) + " (expected 0 or 1)"));
+        return makeError(
+            at(file, cursor,
+               "the first point is numbered " + std::to_string(number) + " (expected 0 or 1)"));
       points.first = number;
     } else if (number != points.first + v) {
       return makeError(at(file, cursor,
@@ -89,9 +91,9 @@ Result<Points> readNode(const std::string& file, std::string_view text) {
     }
     for (long long k = 0; k < attributes + markers; ++k)
       if (nextToken(rest).empty())
-        return makeError(at(file, cursor, "point lists fewer than its " +
-                                              std::to_string(attributes) + " attributes and " +
-                                              std::to_string(markers) + " boundary marker"));
+        return makeError(at(file, cursor,
+                            "point lists fewer than its " + std::to_string(attributes) +
+                                " attributes and " + std::to_string(markers) + " boundary marker"));
   }
   return points;
 }
@@ -105,17 +107,17 @@ Result<std::vector<std::uint32_t>> readEle(const std::string& file, std::string_
   if (Result<void> ok = integers(file, cursor, rest, {{"tetrahedron count", &count}}); !ok)
     return ok.error();
   if (std::string_view probe = rest; !nextToken(probe).empty()) {
-    if (Result<void> ok = integers(file, cursor, rest,
-                                   {{"nodes per tetrahedron", &corners},
-                                    {"attribute count", &attributes}});
+    if (Result<void> ok =
+            integers(file, cursor, rest,
+                     {{"nodes per tetrahedron", &corners}, {"attribute count", &attributes}});
         !ok)
       return ok.error();
   }
   if (count < 0) return makeError(at(file, cursor, "negative tetrahedron count"));
   // Second-order tetrahedra list their 4 corners first, then the 6 edge midpoints.
   if (corners != 4 && corners != 10)
-    return makeError(at(file, cursor, std::to_string(corners) +
-                                          " nodes per tetrahedron (expected 4 or 10)"));
+    return makeError(
+        at(file, cursor, std::to_string(corners) + " nodes per tetrahedron (expected 4 or 10)"));
 
   const std::size_t vertexCount = points.xyz.size() / 3;
   std::vector<std::uint32_t> tets;
