@@ -117,7 +117,7 @@ void EditorApp::drawPoints(ImDrawList* draw) {
   // left out (their normal points away from the eye). The current group is brighter.
   // A large handle has thousands of points, and on a CPU rasteriser their triangles cost as
   // much as the mesh's: each is two plain quads (the dark one under the bright one reads as its
-  // outline; with anti-aliased fringes and a stroked outline it took about 30 triangles), and
+  // outline; with anti-aliased fringes and a stroked outline it took 18 triangles), and
   // only one point is drawn per 2 × 2 pixel cell, where more would cover the same pixels.
   const arap::Positions& pose = session_.pose();
   if (vertexNormals_.size() != std::size_t(pose.rows())) return;
