@@ -51,11 +51,16 @@ arap::Result<Document> readDocument(const fs::path& input, const fs::path& meshR
     doc.srAlpha = scenario->srAlpha;
     doc.constraints = scenario->constraints;
     doc.meshPath = fs::absolute(*path);
+    auto dimension = arap::resolveDimension(*scenario, doc.mesh);
+    if (!dimension) return arap::makeError(input.string() + ": " + dimension.error().message);
+    doc.dimension = *dimension;
   } else {
     auto read = arap::readMesh(input);
     if (!read) return read.error();
     doc.mesh = std::move(read.value());
     doc.meshPath = fs::absolute(input);
+    // A bare mesh takes what a scenario saying nothing would: 2 when it is flat.
+    doc.dimension = arap::isPlanar(doc.mesh) ? 2 : 3;
   }
   if (auto empty = emptyMesh(doc.mesh, input.string()); !empty.empty())
     return arap::makeError(empty);
@@ -91,7 +96,7 @@ arap::Result<void> EditSession::open(Document doc, const std::string& backend) {
   meshPath_ = doc.meshPath;
   srAlpha_ = doc.srAlpha;
   model_ = std::make_unique<arap::ArapModel>(
-      arap::buildModel(std::move(doc.mesh), doc.weights, doc.energy, doc.srAlpha));
+      arap::buildModel(std::move(doc.mesh), doc.weights, doc.energy, doc.srAlpha, doc.dimension));
   restEnergy_ = restEdgeEnergy(*model_);
   state_ =
       doc.constraints ? fromConstraints(*doc.constraints, model_->rest.vertexCount()) : EditState{};
@@ -106,13 +111,16 @@ arap::Result<void> EditSession::open(Document doc, const std::string& backend) {
 
 arap::Result<void> EditSession::configure(arap::EnergyType energy, arap::WeightType weights,
                                           const std::string& backend) {
+  if (std::string why = arap::checkModelOptions(model_->rest, energy, model_->dimension);
+      !why.empty())
+    return arap::makeError(why);
   const arap::Positions pose = solver_->positions();
   solver_.reset();
   local_.reset();
   if (energy != model_->energyType || weights != model_->weightType) {
     arap::Mesh rest = model_->rest;
     model_ = std::make_unique<arap::ArapModel>(
-        arap::buildModel(std::move(rest), weights, energy, srAlpha_));
+        arap::buildModel(std::move(rest), weights, energy, srAlpha_, model_->dimension));
     restEnergy_ = restEdgeEnergy(*model_);
   }
   arap::Result<void> made = makeSolver(backend);
@@ -160,7 +168,9 @@ void EditSession::resetConstraints() {
 }
 
 arap::Result<void> EditSession::saveMesh(const fs::path& path) const {
-  return arap::writeMesh(path, arap::Mesh{solver_->positions(), model_->rest.triangles, model_->rest.tetrahedra});
+  // A volume keeps its tetrahedra: the writer picks the format from the extension.
+  return arap::writeMesh(
+      path, arap::Mesh{solver_->positions(), model_->rest.triangles, model_->rest.tetrahedra});
 }
 
 arap::Result<void> EditSession::saveScenario(const fs::path& path, bool markSaved) {
@@ -171,6 +181,8 @@ arap::Result<void> EditSession::saveScenario(const fs::path& path, bool markSave
   s.weights = model_->weightType;
   s.srAlpha = srAlpha_;
   s.constraints = toConstraints(state_, model_->rest.vertexCount());
+  // Said only where the file would otherwise be read another way: a flat mesh solved in 3D.
+  if (model_->dimension == 2 || arap::isPlanar(model_->rest)) s.dimension = model_->dimension;
   if (meshPath_ == "tube.obj") {
     // The built-in tube has no file: write it beside the scenario so `arap deform` finds it.
     const auto meshFile = path.parent_path() / (s.name + "_mesh.obj");

@@ -24,13 +24,16 @@ struct Document {
   arap::EnergyType energy = arap::EnergyType::Spokes;
   arap::WeightType weights = arap::WeightType::CotanClamped;  // for a bare mesh
   double srAlpha = arap::kDefaultSrAlpha;
+  // 3, or 2 for a planar model, as arap::resolveDimension decided for this mesh.
+  int dimension = 3;
   std::optional<arap::Constraints> constraints;  // a scenario's
   std::filesystem::path meshPath;                // absolute; "tube.obj" for the built-in tube
 };
 
-/// Reads a mesh (OBJ, PLY, OFF, STL) or a scenario (.json, its mesh found as resolveMeshPath
-/// says); empty `input`: the built-in tube. A mesh without a triangle of non-zero area is an
-/// error (it would open to an empty view).
+/// Reads a mesh (OBJ, PLY, OFF, STL, or a volume: .mesh, .node/.ele, .msh) or a scenario
+/// (.json, its mesh found as resolveMeshPath says); empty `input`: the built-in tube. A mesh
+/// without a triangle of non-zero area is an error (it would open to an empty view), and so is
+/// a scenario whose dimension or energy does not suit its mesh (resolveDimension's message).
 arap::Result<Document> readDocument(const std::filesystem::path& input,
                                     const std::filesystem::path& meshRoot);
 
@@ -50,7 +53,8 @@ class EditSession {
   /// Falls back to the CPU when the backend cannot be had (the message says so).
   arap::Result<void> open(Document doc, const std::string& backend);
   /// Rebuilds the model for other weights or energy, and the local step for another backend,
-  /// keeping the edit and the pose.
+  /// keeping the edit, the pose and the dimension. An energy not defined on the mesh (sr_arap
+  /// on a volume) is refused and nothing changes.
   arap::Result<void> configure(arap::EnergyType energy, arap::WeightType weights,
                                const std::string& backend);
   /// Drops the solver, the local step and the model (before what they use on a device goes).
