@@ -28,7 +28,20 @@ glm::dmat4 Camera::view() const {
   return glm::lookAt(eye, target, up);
 }
 
+double Camera::orthoHalfHeight() const {
+  return glm::length(target - eye) * std::tan(0.5 * fovY);
+}
+
 glm::dmat4 Camera::projection() const {
+  if (orthographic) {
+    const double h = orthoHalfHeight();
+    glm::dmat4 p(1.0);
+    p[0][0] = 1.0 / (h * aspect());
+    p[1][1] = -1.0 / h;  // y down, as below
+    p[2][2] = 1.0 / (nearZ - farZ);
+    p[3][2] = nearZ / (nearZ - farZ);
+    return p;
+  }
   const double f = 1.0 / std::tan(0.5 * fovY);
   glm::dmat4 p(0.0);
   p[0][0] = f / aspect();
@@ -51,6 +64,11 @@ Ray Camera::unproject(const glm::dvec2& pixel) const {
   const double x = (2.0 * pixel.x / width - 1.0) * t * aspect();
   const double y = (1.0 - 2.0 * pixel.y / height) * t;
   const glm::dmat3 toWorld = glm::transpose(glm::dmat3(view()));
+  if (orthographic) {
+    // Parallel rays from the eye's plane, offset as the pixel is in the target's plane.
+    const double d = glm::length(target - eye);
+    return {eye + toWorld * glm::dvec3(x * d, y * d, 0.0), toWorld * glm::dvec3(0.0, 0.0, -1.0)};
+  }
   return {eye, glm::normalize(toWorld * glm::dvec3(x, y, -1.0))};
 }
 

@@ -42,8 +42,14 @@ struct Camera {
   double farZ = 100.0;
   std::uint32_t width = 1;  // image size in pixels
   std::uint32_t height = 1;
+  // Parallel projection (a planar mesh's top view). It shows what the perspective one shows in
+  // the plane through the target: half the image height spans |target − eye|·tan(fovY/2), so
+  // zooming (which scales eye and target about a point) and panning work unchanged.
+  bool orthographic = false;
 
   double aspect() const { return double(width) / double(height); }
+  /// World units from the centre to the top edge of an orthographic image.
+  double orthoHalfHeight() const;
   /// World to view (camera at the origin looking along −Z).
   glm::dmat4 view() const;
   /// View to Vulkan clip space: depth 0 at nearZ, 1 at farZ; y down.

@@ -199,7 +199,9 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
   };
 
   const bool interactive = settings.interactive;
-  const bool ssao = settings.ssao && !interactive;
+  // The SSAO shader rebuilds view-space positions with a perspective projection's depth; an
+  // orthographic view (a planar mesh, which has nothing to occlude anyway) goes without it.
+  const bool ssao = settings.ssao && !interactive && !camera.orthographic;
   r.traced[frameSlot].ssao = ssao;
   const std::array<vk::ClearValue, 2> clears{
       vk::ClearColorValue(std::array{0.0f, 0.0f, 0.0f, 0.0f}), vk::ClearDepthStencilValue(1.0f, 0)};

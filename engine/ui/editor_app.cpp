@@ -177,6 +177,8 @@ bool EditorApp::vsync() const {
 void EditorApp::homeView() {
   const vk::Extent2D extent = presenter_->extent();
   camera_ = render::homeView(renderMesh_->restBounds(), extent.width, extent.height);
+  // The home view looks down −z: for a planar model, its top view, without perspective.
+  camera_.orthographic = planar();
 }
 
 void EditorApp::stateChanged() {

@@ -112,6 +112,7 @@ class EditorApp final : public ToolHost {
               const arap::Positions& poseBefore) override;
   void undo() override;
   void redo() override;
+  bool planar() const override { return session_.model().dimension == 2; }
 
  private:
   arap::Result<std::unique_ptr<arap::LocalStep>> makeLocalStep(const arap::ArapModel& model,

@@ -119,6 +119,9 @@ void EditorApp::applyModelSettings() {
   auto r = session_.configure(energy, weights, backend);
   attachStep();
   panels_.backend = gpuStep_ ? 1 : 0;
+  // A refused energy (sr_arap on a volume) leaves the model as it was: so do the combos.
+  panels_.energy = int(session_.model().energyType);
+  panels_.weights = int(session_.model().weightType);
   if (!r)
     setStatus(r.error().message, true);
   else

@@ -214,12 +214,14 @@ Gizmo ToolController::gizmo() const {
 bool ToolController::beginGizmo(int mods) {
   const Gizmo g = gizmo();
   if (!g.visible) return false;
+  const bool planar = host_.planar();
   int best = -1;
   double bestDistance = 7.0;  // pixels from the arrow
   for (int a = 0; a < 3; ++a) {
     const glm::dvec2 axis = g.tipPx[a] - g.centerPx;
     const double len2 = glm::dot(axis, axis);
-    if (len2 < 100.0) continue;  // seen end-on: not draggable
+    if (len2 < 100.0) continue;      // seen end-on: not draggable
+    if (planar && a == 2) continue;  // out of the plane
     const double s = glm::clamp(glm::dot(cursor_ - g.centerPx, axis) / len2, 0.0, 1.0);
     if (s < 0.2) continue;  // leave the centre to the handle's own vertices
     const double d = glm::length(cursor_ - (g.centerPx + s * axis));
@@ -237,6 +239,7 @@ bool ToolController::beginGizmo(int mods) {
         const glm::dvec2 p = r[k] - g.centerPx, q = r[(k + 1) % r.size()] - g.centerPx;
         area += 0.5 * (p.x * q.y - p.y * q.x);
       }
+      if (planar && a != 2) continue;  // would turn out of the plane
       const double radius = Gizmo::kRingScale * kGizmoPixels;
       if (std::abs(area) < 0.2 * std::numbers::pi * radius * radius) continue;
       for (std::size_t k = 0; k < r.size(); ++k) {
@@ -250,6 +253,8 @@ bool ToolController::beginGizmo(int mods) {
     }
   }
   if (best < 0) return false;
+  // Shift on an arrow of a planar model turns about z, the one axis that keeps the plane.
+  if (planar && !ring && shift(mods)) best = 2;
   gizmoAxis_ = best;
   gizmoAtPress_ = g;
   before_ = host_.state();
@@ -369,7 +374,8 @@ void ToolController::onCursor(double x, double y) {
   const glm::dvec2 next(x, y);
   const glm::dvec2 delta = next - cursor_;
   cursor_ = next;
-  if (cameraDrag_ == CameraDrag::Orbit) orbit(host_.camera(), delta, orbitPivot_);
+  if (cameraDrag_ == CameraDrag::Orbit && !host_.planar())
+    orbit(host_.camera(), delta, orbitPivot_);
   if (cameraDrag_ == CameraDrag::Pan) pan(host_.camera(), delta);
   if (mode_ == ToolMode::GizmoMove || mode_ == ToolMode::GizmoTurn) dragGizmo();
   if (mode_ == ToolMode::GizmoRing) dragRing();
@@ -381,7 +387,8 @@ void ToolController::onCursor(double x, double y) {
     EditState& state = host_.state();
     if (moveGroup_ < 0 || moveGroup_ >= int(state.handles.size())) return;
     const glm::dvec3 hit = onViewPlane(host_.camera(), cursor_, moveAnchor_);
-    const glm::dvec3 d = hit - moveAnchor_;
+    glm::dvec3 d = hit - moveAnchor_;
+    if (host_.planar()) d.z = 0;  // the top view's plane is z = const already; round-off aside
     state.handles[std::size_t(moveGroup_)].transform.translate =
         moveStart_ + Eigen::Vector3d(d.x, d.y, d.z);
     host_.stateChanged();
@@ -434,6 +441,10 @@ void ToolController::paint(const glm::dvec2& from, const glm::dvec2& to) {
     strokeCamera_ = camera;
     strokePoints_ = projectVertices(camera, host_.pose());
     strokeVisible_ = visibleVertices(camera, host_.rest().triangles, strokePoints_);
+    // On a volume the region is a part of the solid, not of its skin: the region brush paints
+    // through it, as the lasso takes every vertex inside its outline, so that the interior
+    // and the far side under the stroke are free to follow (else they would stay fixed).
+    if (!stroke_.handle && host_.rest().tetrahedra.rows() > 0) strokeVisible_.clear();
   }
   const std::vector<std::uint32_t> ids =
       verticesNearSegment(strokePoints_, strokeVisible_, from, to, brushRadius_);

@@ -3,7 +3,8 @@
 // script and a person's hands take the same path. The tools read the camera and the pose
 // through a host and write plain data: the region mask and handle groups of the EditState.
 //   R, clicks, ENTER/SPACE  polygon lasso (Shift adds to the region, Ctrl subtracts; ESC drops)
-//   B, left drag            brush: paint visible vertices into the region (Ctrl: out of it;
+//   B, left drag            brush: paint visible vertices into the region (a volume's: all
+//                           under the brush, the interior too; Ctrl: out of it;
 //                           C held: into the current handle group, Ctrl+C: out of the handles);
 //                           [ and ] size it; B or ESC puts it away
 //   C + click / C + drag    add the vertex under the cursor / visible vertices in a rectangle
@@ -13,6 +14,7 @@
 //   drag a gizmo ring       turn the current group about the ring's axis
 //   right / middle drag     orbit about the point under the cursor (else the mesh's centre) /
 //                           pan; wheel: zoom towards the point under the cursor; F: home view
+//                           (a planar model: no orbit, and handles stay in the plane)
 //   W A S D (held)          fly: forward, left, back, right
 //   Ctrl+Z, Ctrl+Shift+Z    undo, redo
 #include <string>
@@ -46,6 +48,9 @@ class ToolHost {
                       const arap::Positions& poseBefore) = 0;
   virtual void undo() = 0;
   virtual void redo() = 0;
+  /// A planar model (dimension 2): the view does not orbit out of its top view, and handles
+  /// move and turn only in the plane (no z moves, turns about z only).
+  virtual bool planar() const { return false; }
 };
 
 /// Brush: the brush is the left button's tool, between strokes; BrushStroke: painting.
