@@ -210,21 +210,22 @@ TEST(PlanarScenario, DimensionDefaultsAndRefusals) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("not planar"), std::string::npos) << bad.error().message;
 
+  // A flat sheet whose handle leaves its plane (lifted, or turned about another axis than z)
+  // is a 3D problem by default, as the shared square_21 bend is; asked for 2D, it is refused.
   arap::Scenario lifted = bendGrid(flat, EnergyType::Spokes);
   lifted.constraints.handles[0].transform.translate.z() = 0.1;
+  EXPECT_EQ(arap::resolveDimension(lifted, flat).value(), 3);
+  lifted.dimension = 2;
   bad = arap::resolveDimension(lifted, flat);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("handles[0].translate"), std::string::npos);
-  // Not planar by default once a handle leaves the plane? No: the mesh decides the default,
-  // and the handle is then refused rather than silently solved in 3D.
   arap::Scenario tilted = bendGrid(flat, EnergyType::Spokes);
   tilted.constraints.handles[0].transform.axis = {0, 1, 1};
+  EXPECT_EQ(arap::resolveDimension(tilted, flat).value(), 3);
+  tilted.dimension = 2;
   bad = arap::resolveDimension(tilted, flat);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("handles[0].rotate"), std::string::npos);
-  // The same handle in 3D is fine.
-  tilted.dimension = 3;
-  EXPECT_TRUE(arap::resolveDimension(tilted, flat).ok());
 }
 
 TEST(PlanarScenario, ParsedWrittenAndRefused) {

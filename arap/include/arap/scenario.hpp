@@ -31,11 +31,12 @@ Result<Scenario> parseScenario(std::string_view json, const std::string& source)
 Result<Scenario> loadScenario(const std::filesystem::path& path);
 std::string toJson(const Scenario& scenario);
 
-/// The model's dimension for this scenario on `mesh`: the file's, or 2 for a planar surface and
-/// 3 otherwise. Fails when the file asks for 2 on a volume or a mesh that is not planar, when a
-/// planar scenario's handle moves out of the plane (a translation with z ≠ 0, a rotation not
-/// about z), or when the energy is not defined on the mesh (spokes_and_rims or sr_arap on a
-/// tetrahedral mesh).
+/// The model's dimension for this scenario on `mesh`: the file's, or 2 for a planar surface
+/// whose handles stay in its plane and 3 otherwise (a flat sheet bent out of its plane is
+/// solved in 3D). Fails when the file asks for 2 on a volume or a mesh that is not planar, or
+/// with a handle that leaves the plane (a translation with z ≠ 0, a rotation not about z), or
+/// when the energy is not defined on the mesh (spokes_and_rims or sr_arap on a tetrahedral
+/// mesh).
 Result<int> resolveDimension(const Scenario& scenario, const Mesh& mesh);
 
 /// Resolves the scenario's mesh path against, in order: meshRoot (when not empty), the

@@ -179,25 +179,36 @@ Result<Scenario> parseScenario(std::string_view text, const std::string& source)
   }
 }
 
-Result<int> resolveDimension(const Scenario& s, const Mesh& mesh) {
-  const int dimension = s.dimension != 0 ? s.dimension : isPlanar(mesh) ? 2 : 3;
-  if (std::string why = checkModelOptions(mesh, s.energy, dimension); !why.empty())
-    return makeError(why);
-  if (dimension != 2) return dimension;
-  // A planar model's rotations are about z and its pose stays in the plane, so the targets
-  // must stay there too.
+namespace {
+
+// Why the scenario's targets leave the plane z = const (a handle translated along z or turned
+// about another axis than z); empty when they keep it.
+std::string outOfPlane(const Scenario& s) {
   for (std::size_t g = 0; g < s.constraints.handles.size(); ++g) {
     const RigidTransform& t = s.constraints.handles[g].transform;
     const std::string at = "handles[" + std::to_string(g) + "]";
     if (t.translate.z() != 0)
-      return makeError(at +
-                       ".translate moves out of the plane of a planar (dimension 2) "
-                       "scenario: its z must be 0");
+      return at + ".translate moves out of the plane of a planar (dimension 2) scenario: its z "
+                  "must be 0";
     if (t.degrees != 0 && (t.axis.x() != 0 || t.axis.y() != 0))
-      return makeError(at +
-                       ".rotate turns out of the plane of a planar (dimension 2) "
-                       "scenario: its axis must be ±z");
+      return at + ".rotate turns out of the plane of a planar (dimension 2) scenario: its axis "
+                  "must be ±z";
   }
+  return {};
+}
+
+}  // namespace
+
+Result<int> resolveDimension(const Scenario& s, const Mesh& mesh) {
+  // Unsaid, a flat surface whose targets stay in its plane is planar; one bent out of its
+  // plane (a sheet lifted at a corner) is a 3D problem like any other.
+  const std::string leaves = outOfPlane(s);
+  const int dimension = s.dimension != 0 ? s.dimension : isPlanar(mesh) && leaves.empty() ? 2 : 3;
+  if (std::string why = checkModelOptions(mesh, s.energy, dimension); !why.empty())
+    return makeError(why);
+  // A planar model's rotations are about z and its pose stays in the plane, so the targets
+  // must stay there too.
+  if (dimension == 2 && !leaves.empty()) return makeError(leaves);
   return dimension;
 }
 
