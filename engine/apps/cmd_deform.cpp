@@ -27,6 +27,7 @@ struct DeformArgs {
   std::string report;
   std::string trace;
   std::string multires = "auto";
+  unsigned threads = 0;  // the solver's thread budget (0: the machine's cores)
 };
 
 bool writableMeshExtension(const std::filesystem::path& p) {
@@ -58,6 +59,7 @@ int runDeform(const DeformArgs& args) {
   options.accelWindow = args.accelWindow;
   options.backend = *backend;
   options.deviceName = args.device;
+  options.solver.threads = args.threads;
   options.multires = *multires;
   auto result = deformScenario(options);
   if (!result) return badInput(result.error().message);
@@ -114,6 +116,8 @@ void registerDeform(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--report", args->report, "JSON report: timings and energy per iteration");
   cmd->add_option("--multires", args->multires,
                   "start from coarser meshes' solution: auto (from 30k vertices), on or off");
+  cmd->add_option("--threads", args->threads,
+                  "the solver's thread budget: partitions of the factorization (0: all cores)");
   addTraceOption(cmd, args->trace);
   cmd->callback([args, &runner] {
     runner.run = [args] {
