@@ -56,12 +56,15 @@ arap::Result<void> EditorApp::saveAs(const fs::path& path) {
   if (ext == ".json") {
     if (auto r = session_.saveScenario(target); !r) return r;
     std::snprintf(panels_.scenarioPath, sizeof panels_.scenarioPath, "%s", target.string().c_str());
-  } else if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") {
+  } else if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl" || ext == ".mesh" ||
+             ext == ".msh" || ext == ".node" || ext == ".ele") {
+    // The writer refuses what it cannot write (OFF, STL; TetGen files for a surface).
     if (auto r = session_.saveMesh(target); !r) return r;
     std::snprintf(panels_.meshPath, sizeof panels_.meshPath, "%s", target.string().c_str());
   } else {
     return arap::makeError(target.string() +
-                           ": save as .json (the edit as a scenario) or .obj / .ply (the mesh)");
+                           ": save as .json (the edit as a scenario), .obj / .ply (the mesh) or "
+                           ".mesh / .msh / .node (a volume with its tets)");
   }
   setStatus("saved " + target.string());
   return {};
