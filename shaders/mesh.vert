@@ -26,5 +26,6 @@ void main() {
   vViewPos = p.xyz;
   vViewNormal = mat3(pc.view) * inNormal;  // the view matrix is rigid
   vAlbedo = albedo(inFlag);
-  gl_Position = vec4(pc.proj.x * p.x, pc.proj.y * p.y, pc.proj.z * p.z + pc.proj.w, -p.z);
+  gl_Position = vec4(pc.proj.x * p.x, pc.proj.y * p.y, pc.proj.z * p.z + pc.proj.w,
+                     pc.clipW.x * p.z + pc.clipW.y);
 }

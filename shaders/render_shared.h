@@ -47,12 +47,14 @@ struct NormalsPush {
   uvec4 counts;  // x: #V
 };
 
-// Mesh pass. Clip space from view space: (p00 x, p11 y, p22 z + p32, −z), proj = (p00, p11,
-// p22, p32); the y flip is in p11. A depth-buffer value d is at view distance p32 / (d + p22).
+// Mesh pass. Clip space from view space: (p00 x, p11 y, p22 z + p32, w), proj = (p00, p11,
+// p22, p32); the y flip is in p11. w = clipW.x z + clipW.y: −z for a perspective camera (then a
+// depth-buffer value d is at view distance p32 / (d + p22)), 1 for an orthographic one.
 struct MeshPush {
   mat4 view;
   vec4 proj;
   vec4 wireColor;  // wireframes: linear rgb, alpha
+  vec4 clipW;      // (−1, 0) perspective, (0, 1) orthographic; z, w unused
 };
 
 struct PostPush {

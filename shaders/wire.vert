@@ -9,6 +9,7 @@ layout(push_constant) uniform Push { MeshPush pc; };
 
 void main() {
   vec4 p = pc.view * vec4(inPosition, 1.0);
-  gl_Position = vec4(pc.proj.x * p.x, pc.proj.y * p.y, pc.proj.z * p.z + pc.proj.w, -p.z);
+  gl_Position = vec4(pc.proj.x * p.x, pc.proj.y * p.y, pc.proj.z * p.z + pc.proj.w,
+                     pc.clipW.x * p.z + pc.clipW.y);
   gl_Position.z -= 5e-4 * gl_Position.w;
 }

@@ -208,7 +208,8 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
 
   // The mesh, then the wireframes asked for, with the pipelines of the pass being recorded.
   const auto drawMesh = [&](const Impl::MeshPipelines& pipelines) {
-    shader::MeshPush push{glm::mat4(camera.view()), proj, kWireColor};
+    const glm::vec4 clipW = camera.orthographic ? glm::vec4(0, 1, 0, 0) : glm::vec4(-1, 0, 0, 0);
+    shader::MeshPush push{glm::mat4(camera.view()), proj, kWireColor, clipW};
     const auto stages = vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment;
     const vk::Pipeline meshPipeline = !m.closed  ? *pipelines.mesh
                                       : m.inward ? *pipelines.inwardMesh
