@@ -71,7 +71,9 @@ int runEdit(const EditArgs& args) {
 void registerEdit(CLI::App& app, CommandRunner& runner) {
   auto args = std::make_shared<EditArgs>();
   CLI::App* cmd = app.add_subcommand("edit", "Interactive ARAP editor (window), or a replay");
-  cmd->add_option("input", args->input, "mesh (OBJ, PLY, OFF, STL) or scenario (.json)");
+  cmd->add_option(
+      "input", args->input,
+      "mesh (OBJ, PLY, OFF, STL; a volume: .mesh, .node/.ele, .msh) or scenario (.json)");
   cmd->add_option("--mesh-root", args->meshRoot, "folder the scenario's mesh path is relative to");
   cmd->add_option("--replay", args->replay, "play this event script, then exit");
   cmd->add_option("--record", args->record, "write this session's events as a script");
