@@ -76,7 +76,7 @@ void placeColumn(float x, float width, float maxHeight) {
   ImGui::SetNextWindowSizeConstraints({width, 0}, {width, maxHeight});
 }
 
-const char* kEnergies[] = {"spokes", "spokes_and_rims", "sr_arap"};
+const char* kEnergies[] = {"spokes", "spokes_and_rims", "sr_arap", "elements"};
 const char* kWeights[] = {"cotan", "cotan_clamped", "uniform"};
 const char* kBackends[] = {"cpu", "gpu"};
 
@@ -250,7 +250,7 @@ void EditorApp::drawSolverSection() {
     tolerance_ = std::max(0.0, double(tolerance));
   widgets_.note("tolerance");
   bool changed = comboNoted(widgets_, "backend", panels_.backend, kBackends, 2);
-  changed |= comboNoted(widgets_, "energy", panels_.energy, kEnergies, 3);
+  changed |= comboNoted(widgets_, "energy", panels_.energy, kEnergies, 4);
   changed |= comboNoted(widgets_, "weights", panels_.weights, kWeights, 3);
   if (session_.model().energyType == arap::EnergyType::SrArap) {
     float alpha = float(session_.srAlpha());
