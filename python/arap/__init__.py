@@ -125,7 +125,7 @@ def _solver_from_scenario(cls, scenario, backend="auto", device=""):
     """A Solver for a loaded Scenario: its mesh, constraints, energy and weights."""
     return cls(scenario.V, scenario.F, scenario.fixed, scenario.handles,
                energy=scenario.energy, weights=scenario.weights, sr_alpha=scenario.sr_alpha,
-               backend=backend, device=device)
+               dimension=scenario.dimension, backend=backend, device=device)
 
 
 Solver.from_scenario = classmethod(_solver_from_scenario)

@@ -261,7 +261,8 @@ arap::WeightType parseWeights(const std::string& name) {
 arap::EnergyType parseEnergy(const std::string& name) {
   auto e = arap::parseEnergyType(name);
   if (!e)
-    throw py::value_error("unknown energy '" + name + "' (spokes, spokes_and_rims or sr_arap)");
+    throw py::value_error("unknown energy '" + name +
+                          "' (spokes, spokes_and_rims, sr_arap or elements)");
   return *e;
 }
 
@@ -325,7 +326,7 @@ struct PySolver {
 
 std::unique_ptr<PySolver> makeSolver(py::handle vertices, py::handle faces, py::handle fixed,
                                      py::handle handles, const std::string& energy,
-                                     const std::string& weights, double srAlpha,
+                                     const std::string& weights, double srAlpha, int dimension,
                                      const std::string& backend, const std::string& device) {
   SolverSetup setup;
   setup.mesh = toMesh(vertices, faces);
@@ -334,6 +335,9 @@ std::unique_ptr<PySolver> makeSolver(py::handle vertices, py::handle faces, py::
   if (!std::isfinite(srAlpha) || srAlpha < 0)
     throw py::value_error("sr_alpha must be a finite number >= 0");
   setup.srAlpha = srAlpha;
+  setup.dimension = dimension;
+  if (auto wrong = arap::checkModelOptions(setup.mesh, setup.energy, dimension); !wrong.empty())
+    throw py::value_error(wrong);
   setup.backend = parseBackendName(backend);
   setup.device = device;
   const std::size_t n = setup.mesh.vertexCount();
@@ -617,6 +621,13 @@ A scenario file, loaded with arap.load_scenario: its mesh read and its indices c
           "sr_alpha", [](const PyScenario& s) { return s.scenario.srAlpha; },
           "sr_arap's smoothing weight.")
       .def_property_readonly(
+          "dimension",
+          [](const PyScenario& s) {
+            auto d = arap::resolveDimension(s.scenario, s.mesh);
+            return d ? *d : 3;
+          },
+          "2 for a planar scenario (solved in its plane), else 3, as `arap deform` decides.")
+      .def_property_readonly(
           "V", [](const PyScenario& s) { return positionsArray(s.mesh.positions); },
           "Rest positions, (n, 3) float64 (a new array each time).")
       .def_property_readonly(
@@ -659,16 +670,18 @@ A scenario file, loaded with arap.load_scenario: its mesh read and its indices c
 An ARAP solver for one mesh: factors once per constrained set, solves many times.
 
 Solver(V, F, fixed=(), handles=(), energy="spokes", weights="cotan", sr_alpha=0.02,
-       backend="auto", device="")
+       dimension=3, backend="auto", device="")
 
 V: (n, 3) rest positions; F: (m, 3) triangles (vertex indices); fixed: indices of vertices that
 stay at rest; handles: a list of index arrays, one per handle group, each moved rigidly by its
-target in solve(). energy: spokes | spokes_and_rims | sr_arap; weights: cotan | cotan_clamped |
+target in solve(). energy: spokes | spokes_and_rims | sr_arap | elements; dimension: 3, or 2
+for a mesh in a plane z = c solved in that plane (rotations about z; targets should keep z);
+weights: cotan | cotan_clamped |
 uniform; backend: cpu | gpu | auto (the local step; auto takes the GPU on a real GPU).)doc")
       .def(py::init(&makeSolver), py::arg("V"), py::arg("F"), py::arg("fixed") = py::tuple(),
            py::arg("handles") = py::tuple(), py::arg("energy") = "spokes",
            py::arg("weights") = "cotan", py::arg("sr_alpha") = arap::kDefaultSrAlpha,
-           py::arg("backend") = "auto", py::arg("device") = "")
+           py::arg("dimension") = 3, py::arg("backend") = "auto", py::arg("device") = "")
       .def(
           "set_constraints",
           [](PySolver& self, py::handle fixed, py::handle handles) {

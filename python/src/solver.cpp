@@ -24,9 +24,12 @@ constexpr std::chrono::milliseconds kPollInterval{50};
 }  // namespace
 
 arap::Result<std::unique_ptr<Solver>> Solver::create(SolverSetup setup) {
+  if (auto wrong = arap::checkModelOptions(setup.mesh, setup.energy, setup.dimension);
+      !wrong.empty())
+    return arap::makeError(wrong);
   std::unique_ptr<Solver> solver(new Solver());
-  solver->model_ = std::make_unique<arap::ArapModel>(
-      arap::buildModel(std::move(setup.mesh), setup.weights, setup.energy, setup.srAlpha));
+  solver->model_ = std::make_unique<arap::ArapModel>(arap::buildModel(
+      std::move(setup.mesh), setup.weights, setup.energy, setup.srAlpha, setup.dimension));
   auto choice = app::makeLocalStep(setup.backend, *solver->model_, setup.device);
   if (!choice) return choice.error();
   solver->local_ = std::move(choice->step);

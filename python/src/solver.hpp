@@ -26,6 +26,7 @@ struct SolverSetup {
   arap::WeightType weights = arap::WeightType::Cotan;
   arap::EnergyType energy = arap::EnergyType::Spokes;
   double srAlpha = arap::kDefaultSrAlpha;
+  int dimension = 3;  // 2: a planar mesh solved in its plane (rotations about z)
   app::Backend backend = app::Backend::Auto;
   std::string device;
 };

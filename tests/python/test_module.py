@@ -323,3 +323,34 @@ def test_render_writes_a_png(tmp_path):
         arap.render(V, F, tmp_path / "x.jpg")
     with pytest.raises(OSError):
         arap.render(V, F, tmp_path / "missing" / "x.png", width=16, height=16)
+
+
+def test_a_planar_solver_keeps_its_plane_and_matches_deform(tmp_path):
+    """dimension=2 solves a flat mesh in its plane (rotations about z), as `arap deform` does
+    for a planar scenario; asked of a mesh that is not flat, it is refused."""
+    V, F = grid(12, 4)
+    fixed, handle = np.arange(4), np.arange(44, 48)
+    target = arap.Transform(translate=(1.0, 2.0, 0.0), axis=(0, 0, 1), degrees=40,
+                            pivot=V[handle].mean(axis=0))
+    planar = arap.Solver(V, F, fixed, [handle], energy="elements", dimension=2, backend="cpu")
+    pose = planar.solve([target], tolerance=1e-12)
+    assert planar.converged and np.array_equal(pose[:, 2], np.zeros(len(V)))
+    assert np.allclose(pose[handle], target.apply(V[handle]), atol=1e-12)
+    # The same problem as a scenario file: deform() resolves it to 2D and agrees.
+    arap.write_mesh(tmp_path / "grid.obj", V, F)
+    scenario = {"mesh": "grid.obj", "energy": "elements", "weights": "cotan",
+                "fixed": fixed.tolist(),
+                "handles": [{"vertices": handle.tolist(), "translate": [1.0, 2.0, 0.0],
+                             "rotate": {"axis": [0, 0, 1], "degrees": 40,
+                                        "pivot": V[handle].mean(axis=0).tolist()}}]}
+    (tmp_path / "s.json").write_text(__import__("json").dumps(scenario))
+    loaded = arap.load_scenario(tmp_path / "s.json")
+    assert loaded.dimension == 2
+    again = arap.Solver.from_scenario(loaded, backend="cpu").solve([target], tolerance=1e-12)
+    assert np.allclose(again, pose, atol=1e-10)
+    lifted = V.copy()
+    lifted[5, 2] = 0.5
+    with pytest.raises(ValueError, match="not planar"):
+        arap.Solver(lifted, F, fixed, [handle], dimension=2)
+    with pytest.raises(ValueError, match="dimension 4"):
+        arap.Solver(V, F, fixed, [handle], dimension=4)
