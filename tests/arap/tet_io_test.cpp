@@ -314,7 +314,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadVolume{"end.msh", kGmshHead + kGmshNodes + "$Elements\n0\n",
                   ": file ends before $EndElements"},
         BadVolume{"unclosed.msh", kGmshHead + "$Comments\nhello\n",
-                  ":4: section $Comments has no $EndComments"},
+                  ":4: section '$Comments' has no '$EndComments'"},
         BadVolume{"noface.msh", kGmshHead + kGmshNodes, ": no faces"},
         BadVolume{"blocks.msh",
                   "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 3 1 3\n3 1 0 2\n1\n2\n"

@@ -93,7 +93,9 @@ class GmshReader {
     std::string_view record;
     while (records_.nextRecord(record))
       if (sectionName(record) == end) return {};
-    return makeError(at(file_, start, "section $" + std::string(name) + " has no $" + end));
+    // The name comes from the file: shown clipped, as every token in a message is.
+    return makeError(at(file_, start, "section " + quoted("$" + std::string(name)) + " has no " +
+                                          quoted("$" + end)));
   }
 
   // The next record of a section, which must be there.
