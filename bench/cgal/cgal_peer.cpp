@@ -28,9 +28,9 @@
 
 #include "arap/deformer.hpp"
 #include "arap/file_io.hpp"
+#include "arap/generate.hpp"
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
-#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/system.hpp"
 #include "cgal_deformation.hpp"

@@ -21,9 +21,9 @@
 #include <nlohmann/json.hpp>
 
 #include "arap/deformer.hpp"
+#include "arap/generate.hpp"
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
-#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "engine/gpu/context.hpp"
 #include "engine/gpu/gpu_local_step.hpp"
@@ -215,10 +215,10 @@ int main(int argc, char** argv) {
     const int sides = std::max(3, static_cast<int>(std::lround(std::sqrt(tubeVertices / 4.0))));
     // A bar of 4k × k × k cells, six tetrahedra each.
     const int cells = std::max(1, static_cast<int>(std::lround(std::cbrt(barTets / 24.0))));
-    auto mesh = path == "tube"      ? arap::Result<arap::Mesh>(arap::makeTube(4 * sides, sides))
-                : path == "tet bar" ? arap::Result<arap::Mesh>(arap::makeTetBar(4 * cells, cells,
-                                                                                 cells))
-                                    : arap::readMesh(path);
+    auto mesh = path == "tube" ? arap::Result<arap::Mesh>(arap::makeTube(4 * sides, sides))
+                : path == "tet bar"
+                    ? arap::Result<arap::Mesh>(arap::makeTetBar(4 * cells, cells, cells))
+                    : arap::readMesh(path);
     if (!mesh) {
       std::fprintf(stderr, "error: %s\n", mesh.error().message.c_str());
       return 2;

@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "arap/deformer.hpp"
+#include "arap/generate.hpp"
 #include "arap/mesh_io.hpp"
 #include "arap/multires.hpp"
-#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/system.hpp"
 #include "commands.hpp"
@@ -166,8 +166,8 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
   auto dimension = arap::resolveDimension(asked, mesh);
   if (!dimension) return arap::makeError(name + ": " + dimension.error().message);
   auto start = std::chrono::steady_clock::now();
-  const arap::ArapModel model = arap::buildModel(std::move(mesh), weights, energy,
-                                                 arap::kDefaultSrAlpha, *dimension);
+  const arap::ArapModel model =
+      arap::buildModel(std::move(mesh), weights, energy, arap::kDefaultSrAlpha, *dimension);
   const double modelMs = msSince(start);
   auto choice = makeLocalStep(backend, model);
   if (!choice) return choice.error();

@@ -77,9 +77,9 @@ int runDeform(const DeformArgs& args) {
   // The mesh and the report are written together or not at all.
   std::vector<arap::OutputFile> outputs;
   if (!args.output.empty()) {
-    auto files = arap::formatMeshFiles(args.output, {result->deformed,
-                                                      result->model->rest.triangles,
-                                                      result->model->rest.tetrahedra});
+    auto files = arap::formatMeshFiles(
+        args.output,
+        {result->deformed, result->model->rest.triangles, result->model->rest.tetrahedra});
     if (!files) return badInput(files.error().message);
     for (auto& file : *files) outputs.push_back(std::move(file));
   }

@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "arap/mesh_io.hpp"
 #include "arap/generate.hpp"
+#include "arap/mesh_io.hpp"
 #include "arap/scenario.hpp"
 #include "commands.hpp"
 
@@ -63,8 +63,8 @@ int runExample(const std::filesystem::path& dir) {
 
   // Every file or none.
   std::vector<arap::OutputFile> files;
-  for (const auto& [name, mesh] : {std::pair{"tube.obj", &tube}, std::pair{"bar.mesh", &bar},
-                                   std::pair{"l_shape.obj", &l}}) {
+  for (const auto& [name, mesh] :
+       {std::pair{"tube.obj", &tube}, std::pair{"bar.mesh", &bar}, std::pair{"l_shape.obj", &l}}) {
     auto text = arap::formatMesh(dir / name, *mesh);
     if (!text) return badInput(text.error().message);
     files.push_back({dir / name, std::move(*text)});
@@ -80,9 +80,9 @@ int runExample(const std::filesystem::path& dir) {
 
 void registerExample(CLI::App& app, CommandRunner& runner) {
   auto dir = std::make_shared<std::string>();
-  CLI::App* cmd =
-      app.add_subcommand("example", "Write the built-in meshes (tube, tetrahedral bar, flat L) "
-                                    "and a scenario for each");
+  CLI::App* cmd = app.add_subcommand("example",
+                                     "Write the built-in meshes (tube, tetrahedral bar, flat L) "
+                                     "and a scenario for each");
   cmd->add_option("dir", *dir,
                   "folder to write tube.obj, bar.mesh, l_shape.obj and their scenarios into")
       ->required();

@@ -221,7 +221,7 @@ struct GpuLocalStep::Impl {
   std::unique_ptr<gpu::DeviceMesh> ownedMesh;  // null when borrowed
   std::size_t vertexCount = 0;
   std::size_t rotationCount = 0;  // #V, or #E for the elements energy
-  std::vector<Buffer> buffers;  // this step's own, in binding order (reserved: never moved)
+  std::vector<Buffer> buffers;    // this step's own, in binding order (reserved: never moved)
   std::array<const Buffer*, sh::kBindingCount> bound{};  // indexed by binding (arap_shared.h)
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();      // the rest pose's bounding-box centre
   std::vector<vk::raii::BufferView> views;               // of the texel bindings, same index

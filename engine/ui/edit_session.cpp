@@ -5,8 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "arap/mesh_io.hpp"
 #include "arap/generate.hpp"
+#include "arap/mesh_io.hpp"
 #include "arap/scenario.hpp"
 #include "engine/ui/distortion.hpp"
 

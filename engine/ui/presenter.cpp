@@ -110,8 +110,7 @@ std::optional<render::PassTimes> Presenter::waitForFrame() {
   FrameSlot& slot = slots_[slot_];
   {
     arap::trace::Scope scope("wait for the GPU", "frame");
-    if (context_->device().waitForFences({*slot.done}, VK_TRUE, UINT64_MAX) !=
-        vk::Result::eSuccess)
+    if (context_->device().waitForFences({*slot.done}, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
       throw std::runtime_error("waiting for the frame fence failed");
   }
   if (!slot.submitted) return std::nullopt;

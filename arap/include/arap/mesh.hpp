@@ -17,8 +17,8 @@ using Triangles = Eigen::Matrix<std::uint32_t, Eigen::Dynamic, 3, Eigen::RowMajo
 using Tetrahedra = Eigen::Matrix<std::uint32_t, Eigen::Dynamic, 4, Eigen::RowMajor>;
 
 struct Mesh {
-  Positions positions;  // #V by 3, in the input file's vertex order
-  Triangles triangles;  // #F by 3 (a volume's boundary surface)
+  Positions positions;    // #V by 3, in the input file's vertex order
+  Triangles triangles;    // #F by 3 (a volume's boundary surface)
   Tetrahedra tetrahedra;  // #T by 4; empty for a surface
 
   std::size_t vertexCount() const { return static_cast<std::size_t>(positions.rows()); }

@@ -94,8 +94,9 @@ class GmshReader {
     while (records_.nextRecord(record))
       if (sectionName(record) == end) return {};
     // The name comes from the file: shown clipped, as every token in a message is.
-    return makeError(at(file_, start, "section " + quoted("$" + std::string(name)) + " has no " +
-                                          quoted("$" + end)));
+    return makeError(
+        at(file_, start,
+           "section " + quoted("$" + std::string(name)) + " has no " + quoted("$" + end)));
   }
 
   // The next record of a section, which must be there.
