@@ -164,22 +164,32 @@ class CpuLocalStep final : public LocalStep {
     const double* w = el.weights.data() + static_cast<std::size_t>(t) * edges;
     for (int k = 0; k < edges; ++k) f(v[local[k][0]], v[local[k][1]], w[k]);
   }
-  // S_t = Σ_{ij∈t} c^t_ij e_ij d_ijᵀ.
-  Mat3 elementCovariance(std::uint32_t t, const Positions& cur) const {
+  // Σ w e_ab d_abᵀ and Σ w ‖d_ab − R e_ab‖² over the weighted edges a visitor (forEachElementEdge,
+  // forEachRimEdge) visits: rest edges e, current edges d.
+  template <class Visit>
+  Mat3 covarianceOver(Visit&& visit, const Positions& cur) const {
     const Positions& p = model_.rest.positions;
     Mat3 s = Mat3::Zero();
-    forEachElementEdge(t, [&](std::uint32_t a, std::uint32_t b, double w) {
+    visit([&](std::uint32_t a, std::uint32_t b, double w) {
       s.noalias() += (w * (row(p, a) - row(p, b))) * (row(cur, a) - row(cur, b)).transpose();
     });
     return s;
   }
-  double elementEnergy(std::uint32_t t, const Positions& cur, const Mat3& r) const {
+  template <class Visit>
+  double energyOver(Visit&& visit, const Positions& cur, const Mat3& r) const {
     const Positions& p = model_.rest.positions;
     double e = 0;
-    forEachElementEdge(t, [&](std::uint32_t a, std::uint32_t b, double w) {
+    visit([&](std::uint32_t a, std::uint32_t b, double w) {
       e += w * ((row(cur, a) - row(cur, b)) - r * (row(p, a) - row(p, b))).squaredNorm();
     });
     return e;
+  }
+  // S_t = Σ_{ij∈t} c^t_ij e_ij d_ijᵀ.
+  Mat3 elementCovariance(std::uint32_t t, const Positions& cur) const {
+    return covarianceOver([&](auto&& f) { forEachElementEdge(t, f); }, cur);
+  }
+  double elementEnergy(std::uint32_t t, const Positions& cur, const Mat3& r) const {
+    return energyOver([&](auto&& f) { forEachElementEdge(t, f); }, cur, r);
   }
   // b_i = Σ_{t∋i} Σ_{j∈t, j≠i} c^t_ij R_t (p_i − p_j).
   Vec3 elementRhs(std::uint32_t i, const Rotations& rot) const {
@@ -296,20 +306,10 @@ class CpuLocalStep final : public LocalStep {
     }
   }
   Mat3 rimsCovariance(std::uint32_t i, const Positions& cur) const {
-    const Positions& p = model_.rest.positions;
-    Mat3 s = Mat3::Zero();
-    forEachRimEdge(i, [&](std::uint32_t a, std::uint32_t b, double w) {
-      s.noalias() += w * (row(p, a) - row(p, b)) * (row(cur, a) - row(cur, b)).transpose();
-    });
-    return s;
+    return covarianceOver([&](auto&& f) { forEachRimEdge(i, f); }, cur);
   }
   double rimsEnergy(std::uint32_t i, const Positions& cur, const Mat3& r) const {
-    const Positions& p = model_.rest.positions;
-    double e = 0;
-    forEachRimEdge(i, [&](std::uint32_t a, std::uint32_t b, double w) {
-      e += w * ((row(cur, a) - row(cur, b)) - r * (row(p, a) - row(p, b))).squaredNorm();
-    });
-    return e;
+    return energyOver([&](auto&& f) { forEachRimEdge(i, f); }, cur, r);
   }
   Vec3 rimsRhs(std::uint32_t i, const Rotations& rot) const {
     const Topology& t = model_.topology;
