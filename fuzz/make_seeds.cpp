@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "arap/mesh_io.hpp"
 #include "arap/generate.hpp"
+#include "arap/mesh_io.hpp"
 #include "arap/scenario.hpp"
 
 namespace {

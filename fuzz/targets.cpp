@@ -36,10 +36,9 @@ void checkVolumeRoundTrip(const char* name, const Mesh& m) {
   const std::string again = "again" + ext;
   Result<std::vector<OutputFile>> files = formatMeshFiles(again, m);
   if (!files) broken("a volume read can be written", files.error().message);
-  Result<Mesh> back = files->size() == 2
-                          ? readTetGenFromMemory("again.node", (*files)[0].contents, "again.ele",
-                                                 (*files)[1].contents)
-                          : readMeshFromMemory(again, (*files)[0].contents);
+  Result<Mesh> back = files->size() == 2 ? readTetGenFromMemory("again.node", (*files)[0].contents,
+                                                                "again.ele", (*files)[1].contents)
+                                         : readMeshFromMemory(again, (*files)[0].contents);
   if (!back) broken("a written volume reads back", back.error().message);
   if (back->positions != m.positions || back->tetrahedra != m.tetrahedra ||
       back->triangles != m.triangles)
@@ -109,8 +108,8 @@ void checkScript(std::string_view text) {
 }  // namespace
 
 const std::vector<std::string_view>& targetNames() {
-  static const std::vector<std::string_view> names = {"obj",    "ply",  "off",    "stl",
-                                                      "medit",  "gmsh", "tetgen", "scenario",
+  static const std::vector<std::string_view> names = {"obj",   "ply",  "off",    "stl",
+                                                      "medit", "gmsh", "tetgen", "scenario",
 #ifdef ARAP_FUZZ_SCRIPT
                                                       "script"
 #endif

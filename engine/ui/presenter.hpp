@@ -1,8 +1,8 @@
 #pragma once
 // The editor's Vulkan side and nothing else: instance and device for a window, its surface and
 // swapchain, the renderer, a ring of frames in flight (command buffer, fence, semaphore each),
-// screenshot readback, and Dear ImGui's Vulkan backend. It draws whatever mesh and overlay it is given;
-// the edit lives in EditSession.
+// screenshot readback, and Dear ImGui's Vulkan backend. It draws whatever mesh and overlay it is
+// given; the edit lives in EditSession.
 #include <cstdint>
 #include <filesystem>
 #include <memory>

@@ -135,11 +135,10 @@ void EditorApp::drawPoints(ImDrawList* draw) {
       const glm::dvec3 p = at(pose, v);
       if (glm::dot(glm::dvec3(vertexNormals_[v]), camera_.eye - p) < 0) continue;
       const glm::dvec3 s = camera_.project(p);
-      if (s.z < 0 || s.z > 1 || s.x < 0 || s.y < 0 || s.x >= camera_.width ||
-          s.y >= camera_.height)
+      if (s.z < 0 || s.z > 1 || s.x < 0 || s.y < 0 || s.x >= camera_.width || s.y >= camera_.height)
         continue;
-      std::uint8_t& cell = taken[std::size_t(int(s.y) / 2) * std::size_t(cellsX) +
-                                 std::size_t(int(s.x) / 2)];
+      std::uint8_t& cell =
+          taken[std::size_t(int(s.y) / 2) * std::size_t(cellsX) + std::size_t(int(s.x) / 2)];
       if (cell) continue;
       cell = 1;
       const float x = float(s.x), y = float(s.y);

@@ -13,9 +13,9 @@
 
 #include "arap/convergence.hpp"
 #include "arap/deformer.hpp"
+#include "arap/generate.hpp"
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
-#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 

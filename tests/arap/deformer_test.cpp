@@ -10,9 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include "arap/generate.hpp"
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
-#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 

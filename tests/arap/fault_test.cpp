@@ -19,8 +19,8 @@
 
 #include <gtest/gtest.h>
 
-#include "arap/mesh_io.hpp"
 #include "arap/generate.hpp"
+#include "arap/mesh_io.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 

@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 
 #include "arap/deformer.hpp"
+#include "arap/generate.hpp"
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
 #include "arap/multires.hpp"
-#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 

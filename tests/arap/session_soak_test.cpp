@@ -15,8 +15,8 @@
 
 #include <gtest/gtest.h>
 
-#include "arap/local_step.hpp"
 #include "arap/generate.hpp"
+#include "arap/local_step.hpp"
 #include "arap/scenario.hpp"
 #include "arap/session.hpp"
 

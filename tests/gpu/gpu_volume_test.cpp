@@ -7,16 +7,16 @@
 #include <string>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <nlohmann/json.hpp>
 
+#include "arap/generate.hpp"
 #include "arap/local_step.hpp"
 #include "arap/mesh_io.hpp"
 #include "arap/model.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
-#include "arap/generate.hpp"
 #include "engine/gpu/gpu_local_step.hpp"
 #include "gpu/gpu_test_support.hpp"
 
@@ -40,8 +40,8 @@ constexpr double kFloatAmplification = 1e-6;
 // by up to `jitter` of the smallest cell side, so that no two elements have the same shape.
 arap::Mesh jitteredBar(int nx, int ny, int nz, double jitter, std::uint32_t seed = 3) {
   arap::Mesh bar = arap::makeTetBar(nx, ny, nz);
-  const Eigen::Vector3d extent = bar.positions.colwise().maxCoeff() -
-                                 bar.positions.colwise().minCoeff();
+  const Eigen::Vector3d extent =
+      bar.positions.colwise().maxCoeff() - bar.positions.colwise().minCoeff();
   const double cell = std::min({extent.x() / nx, extent.y() / ny, extent.z() / nz});
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-jitter * cell, jitter * cell);
@@ -185,8 +185,7 @@ void expectAgreement(const ArapModel& model, arap::LocalStep& gpu, arap::LocalSt
   Eigen::Index worst = 0;
   for (Eigen::Index r = 0; r < c.rotations.rows(); ++r) {
     const double e = (g.rotations.row(r) - c.rotations.row(r)).norm();
-    const double kappa =
-        conditioning(covariance(model, current, static_cast<std::size_t>(r)));
+    const double kappa = conditioning(covariance(model, current, static_cast<std::size_t>(r)));
     rotation = std::max(rotation, e);
     maxKappa = std::max(maxKappa, kappa);
     const double over = e / std::max(kTolerance, kFloatAmplification * kappa);
@@ -270,9 +269,8 @@ TEST_F(GpuVolumeTest, TriangleElementsAgreeWithTheCpu) {
 class PlanarEnergies : public GpuVolumeTest, public ::testing::WithParamInterface<EnergyType> {};
 
 TEST_P(PlanarEnergies, AgreeWithTheCpuAndTurnAboutZ) {
-  const ArapModel model =
-      arap::buildModel(planarGrid(16, 0.5), WeightType::Cotan, GetParam(), arap::kDefaultSrAlpha,
-                       2);
+  const ArapModel model = arap::buildModel(planarGrid(16, 0.5), WeightType::Cotan, GetParam(),
+                                           arap::kDefaultSrAlpha, 2);
   ASSERT_EQ(model.dimension, 2);
   auto gpu = makeStep(model);
   ASSERT_TRUE(gpu);
@@ -323,9 +321,9 @@ TEST_F(GpuVolumeTest, CliDeformsATetrahedralScenarioOnTheGpuAsOnTheCpu) {
       // OBJ: every vertex, and the boundary surface.
       const std::string out = (dir / (gpu ? "gpu.obj" : "cpu.obj")).string();
       const std::string report = (dir / "report.json").string();
-      const auto r = test::runCli("deform '" + json + "' --iterations 30 --tolerance 0 --accel none" +
-                                  " --backend " + (gpu ? "gpu" : "cpu") + " -o '" + out +
-                                  "' --report '" + report + "'");
+      const auto r = test::runCli(
+          "deform '" + json + "' --iterations 30 --tolerance 0 --accel none" + " --backend " +
+          (gpu ? "gpu" : "cpu") + " -o '" + out + "' --report '" + report + "'");
       ASSERT_EQ(r.status, 0) << r.err;
       const auto said = nlohmann::json::parse(test::readText(report));
       EXPECT_EQ(said["backend"], gpu ? "gpu" : "cpu");

@@ -5,9 +5,9 @@
 
 #include <Eigen/Geometry>
 
+#include "arap/generate.hpp"
 #include "arap/local_step.hpp"
 #include "arap/model.hpp"
-#include "arap/generate.hpp"
 #include "arap/scenario.hpp"
 #include "engine/ui/distortion.hpp"
 

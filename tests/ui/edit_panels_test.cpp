@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "arap/mesh_io.hpp"
 #include "arap/generate.hpp"
+#include "arap/mesh_io.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 #include "engine/render/camera.hpp"

@@ -1,8 +1,8 @@
 // The window-free edit session: open, edit, undo, save, on the CPU local step.
 #include <gtest/gtest.h>
 
-#include "arap/mesh_io.hpp"
 #include "arap/generate.hpp"
+#include "arap/mesh_io.hpp"
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 #include "engine/ui/edit_session.hpp"

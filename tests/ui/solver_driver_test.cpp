@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "arap/lost_device_step.hpp"
 #include "arap/generate.hpp"
+#include "arap/lost_device_step.hpp"
 #include "arap/scenario.hpp"
 #include "engine/ui/solver_driver.hpp"
 

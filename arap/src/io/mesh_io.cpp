@@ -43,7 +43,9 @@ bool isReadable(const std::string& ext) {
   return false;
 }
 
-bool isTetGen(const std::string& ext) { return ext == ".node" || ext == ".ele"; }
+bool isTetGen(const std::string& ext) {
+  return ext == ".node" || ext == ".ele";
+}
 
 // The TetGen pair a path names: X.node and X.ele beside it, whichever of the two it is.
 std::pair<std::filesystem::path, std::filesystem::path> tetGenPair(std::filesystem::path path) {

@@ -188,11 +188,13 @@ std::string outOfPlane(const Scenario& s) {
     const RigidTransform& t = s.constraints.handles[g].transform;
     const std::string at = "handles[" + std::to_string(g) + "]";
     if (t.translate.z() != 0)
-      return at + ".translate moves out of the plane of a planar (dimension 2) scenario: its z "
-                  "must be 0";
+      return at +
+             ".translate moves out of the plane of a planar (dimension 2) scenario: its z "
+             "must be 0";
     if (t.degrees != 0 && (t.axis.x() != 0 || t.axis.y() != 0))
-      return at + ".rotate turns out of the plane of a planar (dimension 2) scenario: its axis "
-                  "must be ±z";
+      return at +
+             ".rotate turns out of the plane of a planar (dimension 2) scenario: its axis "
+             "must be ±z";
   }
   return {};
 }
