@@ -13,7 +13,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pytest python3-distributed
   xvfb xauth
   fonts-dejavu-core
-  tetgen
+  tetgen gmsh
   clang libclang-rt-14-dev
 )
 # Opt-in extras that no target requires: --with-cgal adds CGAL (header only) for the peer

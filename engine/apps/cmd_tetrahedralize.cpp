@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -25,6 +27,7 @@
 #include "arap/file_io.hpp"
 #include "arap/generate.hpp"
 #include "arap/mesh_io.hpp"
+#include "arap/volume.hpp"
 #include "commands.hpp"
 
 extern char** environ;
@@ -184,6 +187,62 @@ arap::Result<arap::Mesh> runGmsh(const fs::path& program, const arap::Mesh& surf
   return arap::readMesh(out);
 }
 
+// The volume with the surface's vertices first, in the surface's order and at its exact
+// positions, then the vertices the tool added: so a scenario's vertex indices on the surface
+// mean the same vertices on the volume. TetGen keeps that order; Gmsh renumbers the vertices it
+// merges from the STL and may round them in the last bit, so each is matched to the volume
+// vertex within 1e-9 of the diagonal (a grid of cells that size, searched in the 27 around it).
+arap::Result<arap::Mesh> keepSurfaceOrder(const arap::Mesh& surface, arap::Mesh volume,
+                                          const std::string& tool) {
+  const double cell = 1e-9 * std::max(arap::boundingBoxDiagonal(surface.positions), 1e-300);
+  using Key = std::array<std::int64_t, 3>;
+  const auto key = [&](const Eigen::Vector3d& p) {
+    return Key{std::int64_t(std::floor(p.x() / cell)), std::int64_t(std::floor(p.y() / cell)),
+               std::int64_t(std::floor(p.z() / cell))};
+  };
+  std::map<Key, std::vector<Eigen::Index>> grid;
+  for (Eigen::Index v = 0; v < volume.positions.rows(); ++v)
+    grid[key(volume.positions.row(v).transpose())].push_back(v);
+
+  const Eigen::Index n = volume.positions.rows();
+  std::vector<Eigen::Index> order;  // new index -> old index
+  std::vector<bool> taken(static_cast<std::size_t>(n), false);
+  for (Eigen::Index s = 0; s < surface.positions.rows(); ++s) {
+    const Eigen::Vector3d p = surface.positions.row(s).transpose();
+    const Key k = key(p);
+    Eigen::Index best = -1;
+    double bestDistance = cell;
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto found = grid.find({k[0] + dx, k[1] + dy, k[2] + dz});
+          if (found == grid.end()) continue;
+          for (Eigen::Index v : found->second) {
+            const double d = (volume.positions.row(v).transpose() - p).norm();
+            if (!taken[std::size_t(v)] && d <= bestDistance) best = v, bestDistance = d;
+          }
+        }
+    if (best < 0)
+      return arap::makeError(tool + " left out or moved surface vertex " + std::to_string(s));
+    taken[std::size_t(best)] = true;
+    order.push_back(best);
+  }
+  for (Eigen::Index v = 0; v < n; ++v)
+    if (!taken[std::size_t(v)]) order.push_back(v);
+
+  std::vector<std::uint32_t> renumber(static_cast<std::size_t>(n));
+  arap::Positions positions(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    renumber[std::size_t(order[std::size_t(i)])] = std::uint32_t(i);
+    if (i < surface.positions.rows())
+      positions.row(i) = surface.positions.row(i);
+    else
+      positions.row(i) = volume.positions.row(order[std::size_t(i)]);
+  }
+  for (auto& index : volume.tetrahedra.reshaped()) index = renumber[index];
+  return arap::makeVolumeMesh(std::move(positions), std::move(volume.tetrahedra));
+}
+
 int runTetrahedralize(const TetrahedralizeArgs& args) {
   if (args.tool != "auto" && args.tool != "tetgen" && args.tool != "gmsh")
     return badInput("--tool " + args.tool + ": expected tetgen or gmsh");
@@ -220,6 +279,8 @@ int runTetrahedralize(const TetrahedralizeArgs& args) {
                                         : runGmsh(*program, *surface, args.maxVolume, **scratch);
   if (!volume) return badInput(args.surface + ": " + volume.error().message);
   if (!volume->isVolume()) return badInput(args.surface + ": " + tool + " made no tetrahedra");
+  volume = keepSurfaceOrder(*surface, std::move(*volume), tool);
+  if (!volume) return badInput(args.surface + ": " + volume.error().message);
   if (auto w = arap::writeMesh(args.output, *volume); !w) return badInput(w.error().message);
   std::fprintf(stderr, "%s: %zu vertices (%zu on the input surface), %zu tetrahedra, %s\n",
                printable(args.output).c_str(), volume->vertexCount(), surface->vertexCount(),
@@ -238,7 +299,9 @@ void registerTetrahedralize(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("-o,--output", args->output,
                   "volume mesh to write (.mesh, .node/.ele or .msh; .obj/.ply: its boundary)")
       ->required();
-  cmd->add_option("--max-volume", args->maxVolume, "largest tetrahedron volume (default: none)");
+  cmd->add_option(
+      "--max-volume", args->maxVolume,
+      "largest tetrahedron volume (default: none; gmsh: an interior edge length from it)");
   cmd->add_option("--tool", args->tool, "tetgen, gmsh, or auto (default: tetgen if installed)");
   cmd->callback([args, &runner] { runner.run = [args] { return runTetrahedralize(*args); }; });
 }

@@ -1,8 +1,10 @@
-// `arap tetrahedralize` (TetGen when installed; a stand-in program otherwise) and `arap check`
-// on a volume.
+// `arap tetrahedralize` (TetGen and Gmsh when installed; a stand-in program otherwise) and
+// `arap check` on a volume.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <sys/stat.h>
 
@@ -36,35 +38,42 @@ void fakeTool(const test::TempDir& dir, const std::string& name, const std::stri
   ::chmod(path.c_str(), 0755);
 }
 
-TEST(CliTetrahedralize, TetgenFillsTheTubeWithinTheVolumeBound) {
-  if (!onPath("tetgen")) GTEST_SKIP() << "tetgen is not installed";
+// Runs `tool` on a tube (a prism over a regular octagon) with a volume bound and checks what
+// comes back: the prism's volume exactly, no tetrahedron over the bound where `strictBound`, the
+// surface's vertices first in their order and at their positions, every volume format reading
+// it back exactly, and `check`. `tets` gets the tetrahedron count.
+void fillsTheTube(const std::string& tool, bool strictBound, double maxVolume,
+                  std::size_t* tets = nullptr) {
   test::TempDir dir;
   const int sides = 8;
   const arap::Mesh tube = arap::makeTube(8, sides);
   ASSERT_TRUE(arap::writeMesh(dir / "tube.obj", tube).ok());
-  const double maxVolume = 2e-4;
-  const test::CliResult r = test::runCli("tetrahedralize " + quote(dir / "tube.obj") + " -o " +
-                                         quote(dir / "tube.mesh") + " --max-volume 2e-4");
+  const test::CliResult r =
+      test::runCli("tetrahedralize " + quote(dir / "tube.obj") + " -o " + quote(dir / "tube.mesh") +
+                   " --max-volume " + std::to_string(maxVolume) + " --tool " + tool);
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.err.find("tetrahedra, tetgen"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("tetrahedra, " + tool), std::string::npos) << r.err;
 
   arap::Result<arap::Mesh> volume = arap::readMesh(dir / "tube.mesh");
   ASSERT_TRUE(volume.ok()) << volume.error().message;
   ASSERT_TRUE(volume->isVolume());
-  // The tube is a prism over a regular polygon: the tetrahedra fill exactly that.
+  ASSERT_GT(volume->positions.rows(), tube.positions.rows());
+  EXPECT_EQ(volume->positions.topRows(tube.positions.rows()), tube.positions);
   const double r0 = 0.25;
   const double prism = 0.5 * sides * r0 * r0 * std::sin(2 * std::numbers::pi / sides) * 2.0;
   double sum = 0, largest = 0;
   for (Eigen::Index t = 0; t < volume->tetrahedra.rows(); ++t) {
-    const double v = std::abs(arap::sixSignedVolume(volume->positions, volume->tetrahedra, t)) / 6;
+    const double v = arap::sixSignedVolume(volume->positions, volume->tetrahedra, t) / 6;
+    EXPECT_GT(v, 0) << "tetrahedron " << t;
     sum += v;
     largest = std::max(largest, v);
   }
   EXPECT_NEAR(sum, prism, 1e-9 * prism);
-  EXPECT_LE(largest, maxVolume * (1 + 1e-9));
-  EXPECT_GT(volume->tetCount(), std::size_t(prism / maxVolume));
+  if (strictBound) {
+    EXPECT_LE(largest, maxVolume * (1 + 1e-9));
+    EXPECT_GT(volume->tetCount(), std::size_t(prism / maxVolume));
+  }
 
-  // What TetGen made reads back exactly from every volume format.
   for (const char* name : {"again.node", "again.msh", "again.mesh"}) {
     ASSERT_TRUE(arap::writeMesh(dir / name, *volume).ok());
     arap::Result<arap::Mesh> again = arap::readMesh(dir / name);
@@ -78,8 +87,29 @@ TEST(CliTetrahedralize, TetgenFillsTheTubeWithinTheVolumeBound) {
   const nlohmann::json report = nlohmann::json::parse(check.out);
   EXPECT_EQ(report.at("tets"), volume->tetCount());
   EXPECT_EQ(report.at("degenerate_tets"), 0);
+  EXPECT_EQ(report.at("inverted_tets"), 0);
   EXPECT_EQ(report.at("manifold_boundary"), true);
   EXPECT_EQ(report.at("genus"), 0);
+  EXPECT_EQ(report.at("unreferenced_vertices"), 0);
+  std::vector<bool> onSurface(std::size_t(volume->positions.rows()), false);
+  for (std::uint32_t v : volume->triangles.reshaped()) onSurface[v] = true;
+  EXPECT_EQ(report.at("interior_vertices"), std::count(onSurface.begin(), onSurface.end(), false));
+  if (tets) *tets = volume->tetCount();
+}
+
+TEST(CliTetrahedralize, TetgenFillsTheTubeWithinTheVolumeBound) {
+  if (!onPath("tetgen")) GTEST_SKIP() << "tetgen is not installed";
+  fillsTheTube("tetgen", true, 2e-4);
+}
+
+TEST(CliTetrahedralize, GmshFillsTheTubeAndKeepsItsVertexOrder) {
+  if (!onPath("gmsh")) GTEST_SKIP() << "gmsh is not installed";
+  // Gmsh keeps the surface's triangles, whose size sets the tetrahedra near it: the bound (as
+  // an edge length) only refines the inside, so it is checked by a finer bound giving more.
+  std::size_t coarse = 0, fine = 0;
+  fillsTheTube("gmsh", false, 1e-3, &coarse);
+  fillsTheTube("gmsh", false, 1e-5, &fine);
+  EXPECT_GT(fine, 2 * coarse);
 }
 
 TEST(CliTetrahedralize, NamesWhatToInstallWhenNoToolIsFound) {

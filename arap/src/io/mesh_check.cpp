@@ -61,11 +61,19 @@ struct Side {
 // cubed (a regular one has about 0.7).
 constexpr double kDegenerateTetRatio = 1e-12;
 
-void checkTetrahedra(const Mesh& mesh, MeshReport& report) {
+// `onSurface`: the vertices the boundary surface uses. Those only tetrahedra use are interior,
+// not unreferenced.
+void checkTetrahedra(const Mesh& mesh, const std::vector<bool>& onSurface, MeshReport& report) {
   const Positions& p = mesh.positions;
   const Tetrahedra& t = mesh.tetrahedra;
   assert(t.maxCoeff() < mesh.vertexCount());
   report.tets = mesh.tetCount();
+  std::vector<bool> interior(mesh.vertexCount(), false);
+  for (Eigen::Index i = 0; i < t.rows(); ++i)
+    for (int a = 0; a < 4; ++a) interior[t(i, a)] = !onSurface[t(i, a)];
+  report.interiorVertices =
+      static_cast<std::size_t>(std::count(interior.begin(), interior.end(), true));
+  report.unreferencedVertices -= report.interiorVertices;
   for (Eigen::Index i = 0; i < t.rows(); ++i) {
     double longest = 0;
     for (int a = 0; a < 4; ++a)
@@ -238,7 +246,7 @@ MeshReport checkMesh(const Mesh& mesh) {
     if (twiceGenus >= 0 && twiceGenus % 2 == 0)
       report.genus = static_cast<std::size_t>(twiceGenus / 2);
   }
-  if (mesh.isVolume()) checkTetrahedra(mesh, report);
+  if (mesh.isVolume()) checkTetrahedra(mesh, referenced, report);
   return report;
 }
 
@@ -261,6 +269,7 @@ std::string toJson(const MeshReport& r) {
   json["genus"] = r.genus ? nlohmann::ordered_json(*r.genus) : nlohmann::ordered_json(nullptr);
   if (r.tets > 0) {
     json["tets"] = r.tets;
+    json["interior_vertices"] = r.interiorVertices;
     json["inverted_tets"] = r.invertedTets;
     json["degenerate_tets"] = r.degenerateTets;
     json["boundary_faces"] = r.boundaryFaces;
@@ -293,6 +302,7 @@ std::string toText(const MeshReport& r) {
   line("genus", r.genus ? std::to_string(*r.genus) : "n/a (not an oriented manifold)");
   if (r.tets > 0) {
     number("tets", r.tets);
+    number("interior vertices", r.interiorVertices);
     number("inverted tets", r.invertedTets);
     number("degenerate tets", r.degenerateTets);
     number("boundary faces", r.boundaryFaces);
