@@ -122,10 +122,13 @@ def render(V, F, path, width=1280, height=800, *, rest=None, fixed=None, handles
 
 
 def _solver_from_scenario(cls, scenario, backend="auto", device=""):
-    """A Solver for a loaded Scenario: its mesh, constraints, energy and weights."""
-    return cls(scenario.V, scenario.F, scenario.fixed, scenario.handles,
+    """A Solver for a loaded Scenario: its mesh (a volume's tetrahedra), constraints, energy and
+    weights."""
+    volume = len(scenario.T) > 0
+    return cls(scenario.V, None if volume else scenario.F, scenario.fixed, scenario.handles,
                energy=scenario.energy, weights=scenario.weights, sr_alpha=scenario.sr_alpha,
-               dimension=scenario.dimension, backend=backend, device=device)
+               dimension=scenario.dimension, backend=backend, device=device,
+               T=scenario.T if volume else None)
 
 
 Solver.from_scenario = classmethod(_solver_from_scenario)

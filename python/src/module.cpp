@@ -327,9 +327,12 @@ struct PySolver {
 std::unique_ptr<PySolver> makeSolver(py::handle vertices, py::handle faces, py::handle fixed,
                                      py::handle handles, const std::string& energy,
                                      const std::string& weights, double srAlpha, int dimension,
-                                     const std::string& backend, const std::string& device) {
+                                     const std::string& backend, const std::string& device,
+                                     py::handle tets) {
+  if (faces.is_none() == tets.is_none())
+    throw py::value_error("give F (a surface) or T (a volume, whose faces are its boundary)");
   SolverSetup setup;
-  setup.mesh = toMesh(vertices, faces);
+  setup.mesh = tets.is_none() ? toMesh(vertices, faces) : toVolume(vertices, tets);
   setup.energy = parseEnergy(energy);
   setup.weights = parseWeights(weights);
   if (!std::isfinite(srAlpha) || srAlpha < 0)
@@ -632,7 +635,10 @@ A scenario file, loaded with arap.load_scenario: its mesh read and its indices c
           "Rest positions, (n, 3) float64 (a new array each time).")
       .def_property_readonly(
           "F", [](const PyScenario& s) { return trianglesArray(s.mesh.triangles); },
-          "Triangles, (m, 3) int64 (a new array each time).")
+          "Triangles, (m, 3) int64 (a volume's boundary surface; a new array each time).")
+      .def_property_readonly(
+          "T", [](const PyScenario& s) { return tetrahedraArray(s.mesh.tetrahedra); },
+          "Tetrahedra, (t, 4) int64; (0, 4) for a surface (a new array each time).")
       .def_property_readonly(
           "fixed", [](const PyScenario& s) { return indexArray(s.scenario.constraints.fixed); },
           "Fixed vertex indices (int64).")
@@ -669,19 +675,21 @@ A scenario file, loaded with arap.load_scenario: its mesh read and its indices c
   py::class_<PySolver>(m, "Solver", R"doc(
 An ARAP solver for one mesh: factors once per constrained set, solves many times.
 
-Solver(V, F, fixed=(), handles=(), energy="spokes", weights="cotan", sr_alpha=0.02,
-       dimension=3, backend="auto", device="")
+Solver(V, F=None, fixed=(), handles=(), energy="spokes", weights="cotan", sr_alpha=0.02,
+       dimension=3, backend="auto", device="", T=None)
 
-V: (n, 3) rest positions; F: (m, 3) triangles (vertex indices); fixed: indices of vertices that
+V: (n, 3) rest positions; F: (m, 3) triangles (vertex indices), or T: (t, 4) tetrahedra for a
+volume (energy elements or spokes; its boundary faces are drawn); fixed: indices of vertices that
 stay at rest; handles: a list of index arrays, one per handle group, each moved rigidly by its
 target in solve(). energy: spokes | spokes_and_rims | sr_arap | elements; dimension: 3, or 2
 for a mesh in a plane z = c solved in that plane (rotations about z; targets should keep z);
 weights: cotan | cotan_clamped |
 uniform; backend: cpu | gpu | auto (the local step; auto takes the GPU on a real GPU).)doc")
-      .def(py::init(&makeSolver), py::arg("V"), py::arg("F"), py::arg("fixed") = py::tuple(),
-           py::arg("handles") = py::tuple(), py::arg("energy") = "spokes",
-           py::arg("weights") = "cotan", py::arg("sr_alpha") = arap::kDefaultSrAlpha,
-           py::arg("dimension") = 3, py::arg("backend") = "auto", py::arg("device") = "")
+      .def(py::init(&makeSolver), py::arg("V"), py::arg("F") = py::none(),
+           py::arg("fixed") = py::tuple(), py::arg("handles") = py::tuple(),
+           py::arg("energy") = "spokes", py::arg("weights") = "cotan",
+           py::arg("sr_alpha") = arap::kDefaultSrAlpha, py::arg("dimension") = 3,
+           py::arg("backend") = "auto", py::arg("device") = "", py::arg("T") = py::none())
       .def(
           "set_constraints",
           [](PySolver& self, py::handle fixed, py::handle handles) {
