@@ -10,13 +10,14 @@ OffscreenTarget::OffscreenTarget(const Renderer& renderer, std::uint32_t width,
     : context_(renderer.context()),
       image_(context_,
              {vk::Extent2D(width, height), renderer.options().outputFormat,
-              vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc}),
+              vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc |
+                  vk::ImageUsageFlagBits::eTransferDst}),
       readback_(context_, vk::DeviceSize(width) * height * 4, vk::BufferUsageFlagBits::eTransferDst,
                 gpu::MemoryIntent::Readback) {
   assert(renderer.options().outputFormat == vk::Format::eR8G8B8A8Unorm ||
          renderer.options().outputFormat == vk::Format::eR8G8B8A8Srgb);
   assert(renderer.options().outputLayout == vk::ImageLayout::eTransferSrcOptimal);
-  output_.emplace(renderer.createOutputTarget(image_.view(), extent()));
+  output_.emplace(renderer.createOutputTarget(image_.view(), extent(), image_.image()));
 }
 
 void OffscreenTarget::recordReadback(const vk::raii::CommandBuffer& cmd) const {

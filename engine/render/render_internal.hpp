@@ -26,6 +26,17 @@ inline constexpr vk::Format kSceneColorFormat = vk::Format::eR8G8B8A8Srgb;
 inline constexpr vk::Format kDepthFormat = vk::Format::eD32Sfloat;
 inline constexpr vk::Format kAoFormat = vk::Format::eR16G16Sfloat;
 
+/// The background of interactive frames for one output extent, drawn once by the background
+/// pipeline into an image of the output's format, then copied into each interactive frame's
+/// output: on lavapipe shading it cost ~7 ms a frame at 1280 × 800, the copy well under 1.
+struct BackgroundCache {
+  BackgroundCache(const Renderer::Impl& renderer, vk::Extent2D extent);
+
+  Image image;          // the output's format, transfer source once drawn
+  OutputTarget target;  // a framebuffer over image (and a depth image backgroundPass ignores)
+  bool drawn = false;
+};
+
 /// Attachments and descriptor sets that depend on the output's size.
 struct FrameTargets {
   FrameTargets(const Renderer::Impl& renderer, vk::Extent2D extent);
@@ -48,6 +59,7 @@ struct FrameTargets {
   vk::raii::DescriptorSet blurHSet = nullptr;
   vk::raii::DescriptorSet blurVSet = nullptr;
   vk::raii::DescriptorSet compositeSet = nullptr;
+  std::optional<BackgroundCache> background;  // made by the first interactive frame to copy it
 };
 
 struct Renderer::Impl {
@@ -80,6 +92,11 @@ struct Renderer::Impl {
   vk::raii::RenderPass aoPass = nullptr;
   /// Colour (the output) and depth (the output target's, cleared, not kept).
   vk::raii::RenderPass finalPass = nullptr;
+  /// finalPass over an output that already holds the cached background: colour loaded from the
+  /// transfer-destination layout it was copied in.
+  vk::raii::RenderPass overPass = nullptr;
+  /// finalPass into the cached background, left for the copies (transfer-source layout).
+  vk::raii::RenderPass backgroundPass = nullptr;
   MeshPipelines direct;                     // in finalPass
   vk::raii::Pipeline background = nullptr;  // in finalPass: an interactive frame's background
   /// The normals pass reads its inputs from storage buffers (normals.comp, any mesh) or from

@@ -109,14 +109,30 @@ const PassTimes& Renderer::lastPassTimes() const {
   return impl_->last;
 }
 
-OutputTarget Renderer::createOutputTarget(vk::ImageView view, vk::Extent2D extent) const {
-  Image depth(impl_->context,
+namespace {
+
+OutputTarget makeOutputTarget(const Renderer::Impl& r, vk::ImageView view, vk::Extent2D extent,
+                              vk::Image image) {
+  Image depth(r.context,
               {extent, kDepthFormat, Usage::eDepthStencilAttachment | Usage::eTransientAttachment,
                vk::SampleCountFlagBits::e1, vk::ImageAspectFlagBits::eDepth});
   const std::array views{view, depth.view()};
-  auto framebuffer = makeFramebuffer(impl_->context.device(), *impl_->finalPass, views, extent);
-  return {std::move(depth), std::move(framebuffer), extent};
+  auto framebuffer = makeFramebuffer(r.context.device(), *r.finalPass, views, extent);
+  return {std::move(depth), std::move(framebuffer), extent, image};
 }
+
+}  // namespace
+
+OutputTarget Renderer::createOutputTarget(vk::ImageView view, vk::Extent2D extent,
+                                          vk::Image image) const {
+  return makeOutputTarget(*impl_, view, extent, image);
+}
+
+// Its framebuffer is one of finalPass (compatible with backgroundPass, which draws into it).
+BackgroundCache::BackgroundCache(const Renderer::Impl& r, vk::Extent2D extent)
+    : image(r.context,
+            {extent, r.options.outputFormat, Usage::eColorAttachment | Usage::eTransferSrc}),
+      target(makeOutputTarget(r, image.view(), extent, {})) {}
 
 namespace {
 
@@ -143,6 +159,43 @@ void recordNormals(const vk::raii::CommandBuffer& cmd, RenderMesh::Impl& m, vk::
     const vk::MemoryBarrier after(A::eShaderWrite, A::eVertexAttributeRead);
     cmd.pipelineBarrier(S::eComputeShader, S::eVertexInput, {}, after, {}, {});
   }
+}
+
+// Copies the cached background into the output, first drawing it into the cache if this is
+// the cache's first frame; leaves the output in the transfer-destination layout overPass loads
+// from. The output's old contents are dropped: the waits before the layout change are for the
+// previous writes (an image just acquired from a swapchain waits at colour output) and reads
+// (a readback copy) of the output.
+void copyBackground(const vk::raii::CommandBuffer& cmd, const Renderer::Impl& r,
+                    BackgroundCache& cache, const OutputTarget& output,
+                    const shader::PostPush& post) {
+  using S = vk::PipelineStageFlagBits;
+  using A = vk::AccessFlagBits;
+  const vk::Extent2D extent = output.extent();
+  if (!cache.drawn) {
+    const std::array<vk::ClearValue, 2> clears{vk::ClearColorValue{},
+                                               vk::ClearDepthStencilValue(1.0f, 0)};
+    cmd.beginRenderPass(vk::RenderPassBeginInfo(*r.backgroundPass, cache.target.framebuffer(),
+                                                {{0, 0}, extent}, clears),
+                        vk::SubpassContents::eInline);
+    cmd.setViewport(0, vk::Viewport(0, 0, float(extent.width), float(extent.height), 0, 1));
+    cmd.setScissor(0, vk::Rect2D({0, 0}, extent));
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *r.background);
+    cmd.pushConstants<shader::PostPush>(*r.postLayout, vk::ShaderStageFlagBits::eFragment, 0, post);
+    cmd.draw(3, 1, 0, 0);
+    cmd.endRenderPass();  // its dependency makes the cache visible to the copies that follow
+    cache.drawn = true;
+  }
+  const vk::ImageSubresourceRange range(vk::ImageAspectFlagBits::eColor, 0, 1, 0, 1);
+  const vk::ImageMemoryBarrier toCopy(A::eColorAttachmentWrite, A::eTransferWrite,
+                                      vk::ImageLayout::eUndefined,
+                                      vk::ImageLayout::eTransferDstOptimal, VK_QUEUE_FAMILY_IGNORED,
+                                      VK_QUEUE_FAMILY_IGNORED, output.copyDestination(), range);
+  cmd.pipelineBarrier(S::eColorAttachmentOutput | S::eTransfer, S::eTransfer, {}, {}, {}, toCopy);
+  const vk::ImageSubresourceLayers layers(vk::ImageAspectFlagBits::eColor, 0, 0, 1);
+  const vk::ImageCopy region(layers, {0, 0, 0}, layers, {0, 0, 0}, vk::Extent3D(extent, 1));
+  cmd.copyImage(cache.image.image(), vk::ImageLayout::eTransferSrcOptimal, output.copyDestination(),
+                vk::ImageLayout::eTransferDstOptimal, region);
 }
 
 }  // namespace
@@ -257,13 +310,22 @@ void Renderer::record(const vk::raii::CommandBuffer& cmd, const RenderMesh& mesh
     // One pass into the output: background, mesh and the overlay. Its timestamps come after
     // the pass: inside one, a binning rasteriser (lavapipe's) may take them at any point of
     // its work, and a pass of its own for the overlay cost lavapipe more than the overlay.
-    cmd.beginRenderPass(
-        vk::RenderPassBeginInfo(*r.finalPass, output.framebuffer(), {{0, 0}, extent}, clears),
-        vk::SubpassContents::eInline);
+    // The background is copied in where the output allows: it only changes with the extent.
+    const bool copied = r.options.cacheBackground && output.copyDestination();
+    if (copied) {
+      if (!t.background) t.background.emplace(r, extent);
+      copyBackground(cmd, r, *t.background, output, post);
+    }
+    cmd.beginRenderPass(vk::RenderPassBeginInfo(copied ? *r.overPass : *r.finalPass,
+                                                output.framebuffer(), {{0, 0}, extent}, clears),
+                        vk::SubpassContents::eInline);
     setViewport(extent);
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *r.background);
-    cmd.pushConstants<shader::PostPush>(*r.postLayout, vk::ShaderStageFlagBits::eFragment, 0, post);
-    cmd.draw(3, 1, 0, 0);
+    if (!copied) {
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *r.background);
+      cmd.pushConstants<shader::PostPush>(*r.postLayout, vk::ShaderStageFlagBits::eFragment, 0,
+                                          post);
+      cmd.draw(3, 1, 0, 0);
+    }
     drawMesh(r.direct);
     if (overlay) overlay(cmd);
     cmd.endRenderPass();

@@ -7,7 +7,8 @@
 //   4. final: background, colour × AO, then the caller's overlay (Dear ImGui) in the same
 //      classic VkRenderPass, into any image of the output format (offscreen or swapchain).
 // An interactive frame (FrameSettings::interactive) is the normals and the final pass alone:
-// background, mesh and wireframes with one sample, then the overlay.
+// background (copied from an image drawn once per extent where the output allows), mesh and
+// wireframes with one sample, then the overlay.
 // The internal attachments follow the output's size; the output target is created apart from
 // the passes so that the editor can point the final pass at each swapchain image.
 #include <cstdint>
@@ -48,6 +49,9 @@ struct RendererOptions {
   /// The normals pass reads uniform texel buffers (faster on lavapipe) where the mesh's arrays
   /// fit the device's texel views, storage buffers otherwise; false: storage buffers always.
   bool texelNormals = true;
+  /// Interactive frames start from a copy of the background, drawn once per output extent,
+  /// into outputs that allow it (createOutputTarget's `image`); false: they shade it each frame.
+  bool cacheBackground = true;
 };
 
 struct FrameSettings {
@@ -73,15 +77,23 @@ struct FrameSettings {
 /// of its own (an interactive frame draws the mesh in the final pass).
 class OutputTarget {
  public:
-  OutputTarget(Image depth, vk::raii::Framebuffer framebuffer, vk::Extent2D extent)
-      : depth_(std::move(depth)), framebuffer_(std::move(framebuffer)), extent_(extent) {}
+  OutputTarget(Image depth, vk::raii::Framebuffer framebuffer, vk::Extent2D extent,
+               vk::Image copyDestination)
+      : depth_(std::move(depth)),
+        framebuffer_(std::move(framebuffer)),
+        extent_(extent),
+        copyDestination_(copyDestination) {}
   vk::Framebuffer framebuffer() const { return *framebuffer_; }
   vk::Extent2D extent() const { return extent_; }
+  /// The image behind the framebuffer's colour view when it may be a transfer destination,
+  /// else null.
+  vk::Image copyDestination() const { return copyDestination_; }
 
  private:
   Image depth_;  // outlives the framebuffer that names it
   vk::raii::Framebuffer framebuffer_;
   vk::Extent2D extent_;
+  vk::Image copyDestination_;
 };
 
 using OverlayRecorder = std::function<void(const vk::raii::CommandBuffer&)>;
@@ -100,8 +112,11 @@ class Renderer {
   /// outputLayout) and a depth attachment, one subpass. Hand it to ImGui_ImplVulkan_Init.
   vk::RenderPass finalRenderPass() const;
   /// A framebuffer of the final pass over `view` (an image of outputFormat, colour-attachment
-  /// usage) and a depth image of `extent` made here.
-  OutputTarget createOutputTarget(vk::ImageView view, vk::Extent2D extent) const;
+  /// usage) and a depth image of `extent` made here. `image`: the image behind `view` when it
+  /// was made with transfer-destination usage too; interactive frames then copy the cached
+  /// background into it instead of shading it.
+  OutputTarget createOutputTarget(vk::ImageView view, vk::Extent2D extent,
+                                  vk::Image image = {}) const;
 
   /// Records one frame into `cmd` (outside any render pass): normals, scene, SSAO, blur and the
   /// final pass into `output`, with `overlay` recorded inside the final pass after the

@@ -144,9 +144,12 @@ vk::raii::RenderPass makeScenePass(const vk::raii::Device& device,
   return {device, vk::RenderPassCreateInfo({}, attachments, subpass, dependencies)};
 }
 
-// The final pass: 0 the output (left in `finalLayout`, then read back or presented), 1 depth
-// (cleared, not kept; only an interactive frame tests against it).
+// The final pass and its variants: 0 the output (`colorLoad` from `initialLayout`, left in
+// `finalLayout`), 1 depth (cleared, not kept; only an interactive frame tests against it). The
+// variants differ only in load operations and layouts, so they are compatible: the pipelines
+// made for one (the caller's overlay too) draw in all of them.
 vk::raii::RenderPass makeFinalPass(const vk::raii::Device& device, vk::Format format,
+                                   vk::AttachmentLoadOp colorLoad, vk::ImageLayout initialLayout,
                                    vk::ImageLayout finalLayout) {
   using L = vk::ImageLayout;
   using S = vk::PipelineStageFlagBits;
@@ -154,9 +157,8 @@ vk::raii::RenderPass makeFinalPass(const vk::raii::Device& device, vk::Format fo
   using Load = vk::AttachmentLoadOp;
   using Store = vk::AttachmentStoreOp;
   const std::array attachments{
-      vk::AttachmentDescription({}, format, vk::SampleCountFlagBits::e1, Load::eDontCare,
-                                Store::eStore, Load::eDontCare, Store::eDontCare, L::eUndefined,
-                                finalLayout),
+      vk::AttachmentDescription({}, format, vk::SampleCountFlagBits::e1, colorLoad, Store::eStore,
+                                Load::eDontCare, Store::eDontCare, initialLayout, finalLayout),
       vk::AttachmentDescription({}, kDepthFormat, vk::SampleCountFlagBits::e1, Load::eClear,
                                 Store::eDontCare, Load::eDontCare, Store::eDontCare, L::eUndefined,
                                 L::eDepthStencilAttachmentOptimal)};
@@ -165,14 +167,16 @@ vk::raii::RenderPass makeFinalPass(const vk::raii::Device& device, vk::Format fo
   const vk::SubpassDescription subpass({}, vk::PipelineBindPoint::eGraphics, {}, color, {}, &depth);
   const vk::PipelineStageFlags tests = S::eEarlyFragmentTests | S::eLateFragmentTests;
   const std::array dependencies{
-      // Inputs written by earlier passes; earlier reads of (or copies from) the output; the
-      // last frame's depth tests on the same depth image.
-      vk::SubpassDependency(VK_SUBPASS_EXTERNAL, 0,
-                            S::eColorAttachmentOutput | S::eFragmentShader | S::eTransfer | tests,
-                            S::eColorAttachmentOutput | S::eFragmentShader | tests,
-                            A::eColorAttachmentWrite | A::eDepthStencilAttachmentWrite,
-                            A::eColorAttachmentWrite | A::eShaderRead |
-                                A::eDepthStencilAttachmentRead | A::eDepthStencilAttachmentWrite),
+      // Inputs written by earlier passes; earlier reads of (or copies from, or the cached
+      // background's copy into) the output; the last frame's depth tests on the same depth
+      // image.
+      vk::SubpassDependency(
+          VK_SUBPASS_EXTERNAL, 0,
+          S::eColorAttachmentOutput | S::eFragmentShader | S::eTransfer | tests,
+          S::eColorAttachmentOutput | S::eFragmentShader | tests,
+          A::eColorAttachmentWrite | A::eDepthStencilAttachmentWrite | A::eTransferWrite,
+          A::eColorAttachmentRead | A::eColorAttachmentWrite | A::eShaderRead |
+              A::eDepthStencilAttachmentRead | A::eDepthStencilAttachmentWrite),
       vk::SubpassDependency(0, VK_SUBPASS_EXTERNAL, S::eColorAttachmentOutput, S::eTransfer,
                             A::eColorAttachmentWrite, A::eTransferRead),
   };
@@ -359,7 +363,14 @@ Renderer::Impl::Impl(const gpu::Context& ctx, const RendererOptions& opts)
   scenePass = makeScenePass(device, options.samples);
   scene = makeMeshPipelines(device, options.samples, *meshLayout, *scenePass, false);
   aoPass = makeAoPass(device);
-  finalPass = makeFinalPass(device, options.outputFormat, options.outputLayout);
+  using Load = vk::AttachmentLoadOp;
+  using L = vk::ImageLayout;
+  finalPass = makeFinalPass(device, options.outputFormat, Load::eDontCare, L::eUndefined,
+                            options.outputLayout);
+  overPass = makeFinalPass(device, options.outputFormat, Load::eLoad, L::eTransferDstOptimal,
+                           options.outputLayout);
+  backgroundPass = makeFinalPass(device, options.outputFormat, Load::eDontCare, L::eUndefined,
+                                 L::eTransferSrcOptimal);
   direct =
       makeMeshPipelines(device, vk::SampleCountFlagBits::e1, *meshLayout, *finalPass, encodeSrgb);
 

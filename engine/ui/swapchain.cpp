@@ -42,6 +42,9 @@ Swapchain::Swapchain(const gpu::Context& context, const render::Renderer& render
   info.imageExtent = extent_;
   info.imageArrayLayers = 1;
   info.imageUsage = vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc;
+  // The renderer copies its cached background into images that allow it.
+  const bool copyInto = bool(caps.supportedUsageFlags & vk::ImageUsageFlagBits::eTransferDst);
+  if (copyInto) info.imageUsage |= vk::ImageUsageFlagBits::eTransferDst;
   info.imageSharingMode = vk::SharingMode::eExclusive;
   info.preTransform = caps.currentTransform;
   info.compositeAlpha = vk::CompositeAlphaFlagBitsKHR::eOpaque;
@@ -58,7 +61,8 @@ Swapchain::Swapchain(const gpu::Context& context, const render::Renderer& render
     viewInfo.format = format.format;
     viewInfo.subresourceRange = {vk::ImageAspectFlagBits::eColor, 0, 1, 0, 1};
     views_.emplace_back(context.device(), viewInfo);
-    targets_.push_back(renderer.createOutputTarget(*views_.back(), extent_));
+    targets_.push_back(
+        renderer.createOutputTarget(*views_.back(), extent_, copyInto ? image : vk::Image{}));
     renderFinished_.emplace_back(context.device(), vk::SemaphoreCreateInfo{});
   }
 }

@@ -1,6 +1,6 @@
 # Renderer tests: camera math, validation-clean frames, golden images, `arap render` errors.
-add_executable(render_tests camera_test.cpp frame_quality_test.cpp image_compare.cpp render_test.cpp
-                            cli_render_test.cpp)
+add_executable(render_tests background_cache_test.cpp camera_test.cpp frame_quality_test.cpp
+                            image_compare.cpp render_test.cpp cli_render_test.cpp)
 target_link_libraries(render_tests PRIVATE arap_render arap_io arap_warnings GTest::gtest_main
                                            nlohmann_json::nlohmann_json)
 target_compile_definitions(render_tests PRIVATE
