@@ -15,6 +15,7 @@
 #include "arap/test_support.hpp"
 #include "engine/gpu/buffer.hpp"
 #include "engine/gpu/device_mesh.hpp"
+#include "gpu/fit_measures.hpp"
 #include "gpu/gpu_test_support.hpp"
 
 namespace {
@@ -29,8 +30,8 @@ constexpr double kRotationTolerance = 1e-4;  // ‖R_gpu − R_cpu‖_F, every v
 constexpr double kRhsTolerance = 1e-4;       // relative to the largest |b_i|
 constexpr double kEnergyTolerance = 1e-4;    // relative
 // Float covariances carry a relative error of a few ε_float = 6e-8, which the closest rotation
-// amplifies by the fit's conditioning κ (see conditioning()). Where κ > 100 (one-rings of thin
-// slivers, nearly collinear), 1e-4 is out of reach in float and the bound is this times κ.
+// amplifies by the fit's conditioning κ (see test::fitConditioning). Where κ > 100 (one-rings of
+// thin slivers, nearly collinear), 1e-4 is out of reach in float and the bound is this times κ.
 constexpr double kFloatAmplification = 1e-6;
 
 struct Comparison {
@@ -45,57 +46,6 @@ struct Comparison {
   double energyScale = 0;  // Σ |w| ‖e‖² over the energy's terms: the size of a float error
 };
 
-// Σ |w| ‖p_a − p_b‖² over the energy's terms, with the current positions.
-double energyScale(const ArapModel& model, const Positions& p) {
-  double s = 0;
-  const auto& t = model.topology;
-  if (model.energyType != EnergyType::SpokesAndRims) {
-    for (std::uint32_t i = 0; i < t.vertexCount(); ++i)
-      for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k) {
-        s += std::abs(model.edgeWeights[k]) * (p.row(i) - p.row(t.neighbors[k])).squaredNorm();
-        // sr_arap: c_i ‖R_i − R_j‖²_F is at most 8 c_i.
-        if (model.energyType == EnergyType::SrArap) s += 8 * model.rotationSmoothing[i];
-      }
-    return s;
-  }
-  for (std::size_t f = 0; f < model.rest.faceCount(); ++f)
-    for (int c = 0; c < 3; ++c) {
-      auto a = model.rest.triangles(f, (c + 1) % 3), b = model.rest.triangles(f, (c + 2) % 3);
-      s += 3 * std::abs(model.cornerWeights[3 * f + c]) * (p.row(a) - p.row(b)).squaredNorm();
-    }
-  return s;
-}
-
-// S_i as in the CPU step, for the conditioning of vertex i's fit.
-Eigen::Matrix3d covariance(const ArapModel& model, const Positions& q, std::uint32_t i) {
-  const Positions& p = model.rest.positions;
-  const auto& t = model.topology;
-  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
-  auto add = [&](std::uint32_t a, std::uint32_t b, double w) {
-    s += w * (p.row(a) - p.row(b)).transpose() * (q.row(a) - q.row(b));
-  };
-  if (model.energyType != EnergyType::SpokesAndRims) {
-    for (std::uint32_t k = t.offsets[i]; k < t.offsets[i + 1]; ++k)
-      add(i, t.neighbors[k], model.edgeWeights[k]);
-    return s;
-  }
-  for (std::uint32_t k = t.faceOffsets[i]; k < t.faceOffsets[i + 1]; ++k) {
-    const std::uint32_t f = t.faceIds[k];
-    for (int c = 0; c < 3; ++c)
-      add(model.rest.triangles(f, (c + 1) % 3), model.rest.triangles(f, (c + 2) % 3),
-          model.cornerWeights[3 * f + c]);
-  }
-  return s;
-}
-
-// How much the closest rotation to S_i amplifies a relative perturbation of S_i: σ1 / (σ2 + σ3),
-// or σ1 / (σ2 − σ3) when det S_i < 0 (the reflection case).
-double conditioning(const Eigen::Matrix3d& s) {
-  const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(s).singularValues();
-  const double gap = s.determinant() < 0 ? sv[1] - sv[2] : sv[1] + sv[2];
-  return gap > 0 ? sv[0] / gap : std::numeric_limits<double>::infinity();
-}
-
 // One fit of each step on `current`, compared. `cpu` null: a fresh CPU step (for energies whose
 // result does not depend on earlier fits).
 Comparison compare(const ArapModel& model, arap::LocalStep& gpu, const Positions& current,
@@ -108,7 +58,7 @@ Comparison compare(const ArapModel& model, arap::LocalStep& gpu, const Positions
   double bMax = 0;
   for (Eigen::Index i = 0; i < rotCpu.rows(); ++i) {
     double e = (rotGpu.row(i) - rotCpu.row(i)).norm();
-    double kappa = conditioning(covariance(model, current, static_cast<std::uint32_t>(i)));
+    double kappa = test::fitConditioning(test::fitCovariance(model, current, std::size_t(i)));
     if (e > c.rotation) {
       c.rotation = e;
       c.worstVertex = static_cast<std::size_t>(i);
@@ -121,7 +71,7 @@ Comparison compare(const ArapModel& model, arap::LocalStep& gpu, const Positions
     bMax = std::max(bMax, rhsCpu.row(i).norm());
   }
   c.rhs /= std::max(bMax, 1e-300);
-  c.energyScale = energyScale(model, current);
+  c.energyScale = test::energyScale(model, current);
   return c;
 }
 

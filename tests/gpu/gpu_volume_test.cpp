@@ -18,6 +18,7 @@
 #include "arap/scenario.hpp"
 #include "arap/test_support.hpp"
 #include "engine/gpu/gpu_local_step.hpp"
+#include "gpu/fit_measures.hpp"
 #include "gpu/gpu_test_support.hpp"
 
 namespace {
@@ -31,7 +32,7 @@ using arap::WeightType;
 // ‖R_gpu − R_cpu‖_F per rotation, and ‖b_gpu − b_cpu‖ relative to the largest |b_i|.
 constexpr double kTolerance = 1e-5;
 // A float covariance carries a relative error of a few ε_float = 6e-8, which the closest
-// rotation amplifies by the fit's conditioning κ (see conditioning()). Above κ = 10 (in the
+// rotation amplifies by the fit's conditioning κ (see test::fitConditioning). Above κ = 10 (in the
 // stretched mirror image, the tetrahedral spokes of some boundary vertices reach ~165), 1e-5 is
 // out of float's reach and a rotation's bound is this times κ.
 constexpr double kFloatAmplification = 1e-6;
@@ -107,60 +108,6 @@ Positions moved(const Positions& p, const Eigen::Vector3d& axis, double angle, d
   return q;
 }
 
-// Σ |w| ‖e‖² over the energy's terms at `p`: the size of a float rounding of the energy.
-double energyScale(const ArapModel& model, const Positions& p) {
-  double s = 0;
-  const arap::ElementData& el = model.elements;
-  if (el.corners != 0) {
-    const int edges = el.edgesPerElement();
-    for (std::size_t t = 0; t < el.count(); ++t)
-      for (int k = 0; k < edges; ++k) {
-        const int* ab = el.corners == 4 ? arap::kTetEdges[k] : arap::kTriangleEdges[k];
-        const auto a = el.vertices[t * el.corners + ab[0]], b = el.vertices[t * el.corners + ab[1]];
-        s += std::abs(el.weights[t * edges + k]) * (p.row(a) - p.row(b)).squaredNorm();
-      }
-    return s;
-  }
-  const auto& topo = model.topology;
-  for (std::uint32_t i = 0; i < topo.vertexCount(); ++i)
-    for (std::uint32_t k = topo.offsets[i]; k < topo.offsets[i + 1]; ++k)
-      s += 3 * std::abs(model.edgeWeights[k]) * (p.row(i) - p.row(topo.neighbors[k])).squaredNorm();
-  return s;
-}
-
-// S_r = Σ w (p_a − p_b)(q_a − q_b)ᵀ of rotation r (element r, or vertex r's spokes), as the CPU
-// step forms it.
-Eigen::Matrix3d covariance(const ArapModel& model, const Positions& q, std::size_t r) {
-  const Positions& p = model.rest.positions;
-  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
-  auto add = [&](std::uint32_t a, std::uint32_t b, double w) {
-    s += w * (p.row(a) - p.row(b)).transpose() * (q.row(a) - q.row(b));
-  };
-  const arap::ElementData& el = model.elements;
-  if (el.corners != 0) {
-    const int edges = el.edgesPerElement();
-    for (int k = 0; k < edges; ++k) {
-      const int* ab = el.corners == 4 ? arap::kTetEdges[k] : arap::kTriangleEdges[k];
-      add(el.vertices[r * el.corners + ab[0]], el.vertices[r * el.corners + ab[1]],
-          el.weights[r * edges + k]);
-    }
-    return s;
-  }
-  const auto& topo = model.topology;
-  const auto i = static_cast<std::uint32_t>(r);
-  for (std::uint32_t k = topo.offsets[i]; k < topo.offsets[i + 1]; ++k)
-    add(i, topo.neighbors[k], model.edgeWeights[k]);
-  return s;
-}
-
-// How much the closest rotation to S amplifies a relative perturbation of S: σ1 / (σ2 + σ3), or
-// σ1 / (σ2 − σ3) in the reflection case (det S < 0).
-double conditioning(const Eigen::Matrix3d& s) {
-  const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(s).singularValues();
-  const double gap = s.determinant() < 0 ? sv[1] - sv[2] : sv[1] + sv[2];
-  return gap > 0 ? sv[0] / gap : std::numeric_limits<double>::infinity();
-}
-
 struct Fits {
   Positions rhs;
   Rotations rotations;
@@ -185,7 +132,7 @@ void expectAgreement(const ArapModel& model, arap::LocalStep& gpu, arap::LocalSt
   Eigen::Index worst = 0;
   for (Eigen::Index r = 0; r < c.rotations.rows(); ++r) {
     const double e = (g.rotations.row(r) - c.rotations.row(r)).norm();
-    const double kappa = conditioning(covariance(model, current, static_cast<std::size_t>(r)));
+    const double kappa = test::fitConditioning(test::fitCovariance(model, current, std::size_t(r)));
     rotation = std::max(rotation, e);
     maxKappa = std::max(maxKappa, kappa);
     const double over = e / std::max(kTolerance, kFloatAmplification * kappa);
@@ -198,7 +145,7 @@ void expectAgreement(const ArapModel& model, arap::LocalStep& gpu, arap::LocalSt
   EXPECT_LT(excess, 1.0) << what << ": rotation " << worst << ", conditioning "
                          << worstConditioning;
   EXPECT_LT(rhs, kTolerance * rhsScale) << what;
-  const double scale = energyScale(model, current);
+  const double scale = test::energyScale(model, current);
   EXPECT_NEAR(g.energy, c.energy, kTolerance * c.energy + 1e-6 * scale) << what;
   std::printf("%-30s max |R_gpu - R_cpu|_F %.1e (max κ %.0f)  rhs %.1e  energy cpu %.6e gpu %.6e\n",
               what.c_str(), rotation, maxKappa, rhs / std::max(rhsScale, 1e-300), c.energy,
