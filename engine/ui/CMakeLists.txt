@@ -14,6 +14,7 @@ add_library(arap_ui_core STATIC
   recovery.cpp
   script.cpp
   selection.cpp
+  slice.cpp
   solver_driver.cpp
   toolbox_sections.cpp
   tools.cpp)
@@ -28,6 +29,7 @@ add_library(arap_ui STATIC
   editor_frame.cpp
   editor_files.cpp
   editor_input.cpp
+  editor_slice.cpp
   file_browser.cpp
   imgui_input.cpp
   panels.cpp

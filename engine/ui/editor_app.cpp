@@ -71,6 +71,7 @@ arap::Result<void> EditorApp::init() {
                   std::filesystem::absolute(options_.input).string().c_str());
   // The mesh on the device first: a GPU local step made by the session works on it.
   renderMesh_ = std::make_unique<render::RenderMesh>(presenter_->renderer(), doc->mesh);
+  slice_.reset(doc->mesh);
   if (auto r = session_.open(std::move(*doc), options_.backend); !r) {
     if (options_.backend == "gpu") return r;
     setStatus(r.error().message, true);

@@ -25,6 +25,7 @@
 #include "engine/ui/profile.hpp"
 #include "engine/ui/recovery.hpp"
 #include "engine/ui/script.hpp"
+#include "engine/ui/slice.hpp"
 #include "engine/ui/toolbox_sections.hpp"
 #include "engine/ui/tools.hpp"
 #include "engine/ui/widget_notes.hpp"
@@ -106,6 +107,9 @@ class EditorApp final : public ToolHost {
   void homeView() override;
   const arap::Mesh& rest() const override { return session_.model().rest; }
   const arap::Positions& pose() const override { return session_.pose(); }
+  const arap::Triangles& surface() const override {
+    return slice_.on() ? slice_.faces() : rest().triangles;
+  }
   EditState& state() override { return session_.state(); }
   void stateChanged() override;
   void commit(const std::string& name, const EditState& before,
@@ -134,6 +138,8 @@ class EditorApp final : public ToolHost {
   bool frame();
   void updateFlags();
   void poseChanged();
+  /// The vertex normals of the drawn surface, for the handle points' facing test.
+  void updateVertexNormals();
   void updateHover();
 
   // Panels and overlays (panels.cpp, viewport_overlay.cpp).
@@ -144,6 +150,7 @@ class EditorApp final : public ToolHost {
   void drawHandlePanel();
   void drawToolsSection();
   void drawViewSection();
+  void drawSliceControls();
   void drawFilesSection();
   void drawQuitDialog();
   void drawStatusLine();
@@ -190,6 +197,15 @@ class EditorApp final : public ToolHost {
   ImGuiContextOwner imgui_;
   std::unique_ptr<Presenter> presenter_;
   std::unique_ptr<render::RenderMesh> renderMesh_;
+  // A sliced volume's cut solid, drawn instead of renderMesh_ while the slice is on: a mesh of
+  // its own, since its triangles differ (its positions are the same pose). One it replaced
+  // waits in retiredMeshes_ until no frame in flight can still draw it.
+  std::unique_ptr<render::RenderMesh> sliceMesh_;
+  struct RetiredMesh {
+    std::unique_ptr<render::RenderMesh> mesh;
+    int lastFrame = 0;  // the last frame that may have drawn it
+  };
+  std::vector<RetiredMesh> retiredMeshes_;
   EditSession session_;
   GpuLocalStep* gpuStep_ = nullptr;  // the session's local step when it runs on the GPU
 
@@ -249,6 +265,20 @@ class EditorApp final : public ToolHost {
   bool quitConfirmed_ = false;
   EditState gizmoBefore_;  // state when a handle-transform widget became active
   arap::Positions gizmoPoseBefore_;
+
+  // The slice (editor_slice.cpp): K or the View section's switch, on a volume only; a plane
+  // across x, y or z whose near side is cut away, the tets behind it drawn as a solid.
+  void toggleSlice();
+  /// After a change of the pose or of the slice: the kept tets again, and the slice's mesh
+  /// made again when they changed, else given the pose.
+  void updateSlice();
+  /// Frees the retired meshes that no frame in flight draws any longer.
+  void freeRetiredMeshes();
+  void retire(std::unique_ptr<render::RenderMesh> mesh);
+  const render::RenderMesh& drawnMesh() const { return sliceMesh_ ? *sliceMesh_ : *renderMesh_; }
+  Slice slice_;
+  bool sliceDirty_ = false;                // switched or moved: updateSlice in the next upload
+  std::vector<render::VertexFlag> flags_;  // as last uploaded, for a slice mesh made later
 
   // Brush, wireframe and screenshots (panels.cpp, viewport_overlay.cpp, editor_input.cpp). The
   // wireframe is settings_.showWire. A screenshot (F12, the toolbox) is the next frame without

@@ -30,6 +30,10 @@ arap::Result<void> EditorApp::openDocument(Document doc, const std::string& name
   // The old mesh's GPU objects go once no frame uses them.
   detachStep();
   session_.close();
+  // The device is idle: the slice's meshes can go now.
+  sliceMesh_.reset();
+  retiredMeshes_.clear();
+  slice_.reset(doc.mesh);
   renderMesh_ = std::make_unique<render::RenderMesh>(presenter_->renderer(), doc.mesh);
   auto opened = session_.open(std::move(doc), panels_.backend == 1 ? "gpu" : "cpu");
   attachStep();

@@ -129,6 +129,8 @@ void EditorApp::updateFlags() {
   for (const auto& h : state.handles)
     for (auto v : h.vertices) flags[v] = VertexFlag::Handle;
   renderMesh_->setFlags(flags);
+  if (sliceMesh_) sliceMesh_->setFlags(flags);
+  flags_ = std::move(flags);
   flagsDirty_ = false;
 }
 
@@ -138,6 +140,7 @@ bool EditorApp::frame() {
   // flags buffers the host may write below (the others stay with the frame still in flight).
   const std::uint32_t slot = presenter_->frameSlot();
   const std::optional<render::PassTimes> times = presenter_->waitForFrame();
+  freeRetiredMeshes();
   FrameSample sample;
   sample.frame = frame_;
   const std::size_t timed = slotSample_[slot];  // the sample of the frame those times are of
@@ -207,8 +210,14 @@ bool EditorApp::frame() {
     // Published from the CPU pose on this thread whichever step runs: the GPU step never
     // writes the positions drawn.
     renderMesh_->setPositions(session_.pose());
-    poseDirty_ = false;
+    if (slice_.on() || sliceMesh_) updateSlice();
+    poseDirty_ = sliceDirty_ = false;
     poseChanged();
+  } else if (sliceDirty_) {
+    updateSlice();
+    sliceDirty_ = false;
+    updateVertexNormals();
+    hoverPoseVersion_ = -1;  // what lies under the cursor changed
   }
   sample.uploadMs = msSince(upload);
   uploadScope.reset();
@@ -244,7 +253,7 @@ bool EditorApp::frame() {
   const auto overlay = [](const vk::raii::CommandBuffer& c) {
     ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), *c);
   };
-  reportScreenshot(presenter_->present(*renderMesh_, settings_, overlay, screenshotPath_));
+  reportScreenshot(presenter_->present(drawnMesh(), settings_, overlay, screenshotPath_));
   screenshotPath_.clear();
   if (presenter_->extent().width != camera_.width ||
       presenter_->extent().height != camera_.height) {

@@ -143,6 +143,10 @@ void EditorApp::onEvent(const InputEvent& e) {
     panels_.distortion = !panels_.distortion;
     return;
   }
+  if (press && e.key == kKeyK && !control) {
+    toggleSlice();
+    return;
+  }
   if (press && e.key == kKeyL && !control) {
     settings_.showWire = !settings_.showWire;
     return;

@@ -87,25 +87,6 @@ bool noteButton(WidgetNotes& notes, const char* label) {
   return pressed;
 }
 
-/// A combo whose items are noted as "LABEL/ITEM" (and the box as "LABEL") for replays.
-bool comboNoted(WidgetNotes& notes, const char* label, int& index, const char* const* items,
-                int count) {
-  bool changed = false;
-  const char* preview = index >= 0 && index < count ? items[index] : "";
-  const bool open = ImGui::BeginCombo(label, preview);
-  notes.note(label);
-  if (!open) return false;
-  for (int i = 0; i < count; ++i) {
-    if (ImGui::Selectable(items[i], i == index)) {
-      changed = i != index;
-      index = i;
-    }
-    notes.note(std::string(label) + "/" + items[i]);
-  }
-  ImGui::EndCombo();
-  return changed;
-}
-
 }  // namespace
 
 void EditorApp::applyModelSettings() {
@@ -348,6 +329,13 @@ void EditorApp::drawViewSection() {
   widgets_.note("wireframe");
   ImGui::Checkbox("distortion map (M)", &panels_.distortion);
   widgets_.note("distortion map");
+  // A surface has no inside to show: no slice switch.
+  if (slice_.available()) {
+    bool slice = slice_.on();
+    if (ImGui::Checkbox("slice (K)", &slice)) toggleSlice();
+    widgets_.note("slice");
+    if (slice_.on()) drawSliceControls();
+  }
   if (noteButton(widgets_, "Screenshot (F12)")) requestScreenshot();
 }
 
@@ -519,6 +507,7 @@ void EditorApp::drawHelp() {
       {"Ctrl+O, or drop a file", "open a mesh or a scenario"},
       {"M", "distortion map: each vertex's share of the energy"},
       {"L", "wireframe of the deformed mesh"},
+      {"K", "slice a volume: the tets behind a plane across the view (View: side, offset)"},
       {"F12", "screenshot of the view (PNG beside the scenario or mesh)"},
       {"TAB", "hide or show the panels"},
       {"F1 or ?", "this help"},

@@ -141,7 +141,7 @@ void ToolController::finishHandleBox() {
   mode_ = ToolMode::Idle;
   const auto& camera = host_.camera();
   const ScreenPoints points = projectVertices(camera, host_.pose());
-  const std::vector<std::uint8_t> visible = visibleVertices(camera, host_.rest().triangles, points);
+  const std::vector<std::uint8_t> visible = visibleVertices(camera, host_.surface(), points);
   std::vector<std::uint32_t> picked;
   if (glm::length(cursor_ - press_) <= kClickSlop) {
     if (auto v = nearestVertex(points, visible, cursor_, kPickRadius)) picked.push_back(*v);
@@ -159,7 +159,7 @@ bool ToolController::beginMove() {
   if (state.handles.empty()) return false;
   const auto& camera = host_.camera();
   const ScreenPoints points = projectVertices(camera, host_.pose());
-  std::vector<std::uint8_t> mask = visibleVertices(camera, host_.rest().triangles, points);
+  std::vector<std::uint8_t> mask = visibleVertices(camera, host_.surface(), points);
   std::vector<std::uint8_t> inHandle(mask.size(), 0);
   for (const auto& h : state.handles)
     for (auto v : h.vertices) inHandle[v] = 1;
@@ -408,7 +408,7 @@ std::optional<SurfaceHit> ToolController::surfaceAt(const glm::dvec2& pixel) con
   const render::Camera& camera = host_.camera();
   if (pixel.x < 0 || pixel.y < 0 || pixel.x > camera.width || pixel.y > camera.height)
     return std::nullopt;
-  return castRay(camera.unproject(pixel), host_.pose(), host_.rest().triangles);
+  return castRay(camera.unproject(pixel), host_.pose(), host_.surface());
 }
 
 void ToolController::setBrushRadius(double pixels) {
@@ -440,7 +440,7 @@ void ToolController::paint(const glm::dvec2& from, const glm::dvec2& to) {
     // too dear for every mouse event.
     strokeCamera_ = camera;
     strokePoints_ = projectVertices(camera, host_.pose());
-    strokeVisible_ = visibleVertices(camera, host_.rest().triangles, strokePoints_);
+    strokeVisible_ = visibleVertices(camera, host_.surface(), strokePoints_);
     // On a volume the region is a part of the solid, not of its skin: the region brush paints
     // through it, as the lasso takes every vertex inside its outline, so that the interior
     // and the far side under the stroke are free to follow (else they would stay fixed).

@@ -37,6 +37,9 @@ class ToolHost {
   virtual const arap::Mesh& rest() const = 0;
   /// Current deformed positions (#V by 3), what the user sees.
   virtual const arap::Positions& pose() const = 0;
+  /// The triangles drawn over the pose (#F by 3): the rest mesh's (a volume's boundary), or a
+  /// sliced volume's cut solid. Picking and the depth test of vertices act on these.
+  virtual const arap::Triangles& surface() const { return rest().triangles; }
   virtual EditState& state() = 0;
   /// state() changed during a gesture; the constraints follow, no undo entry yet.
   virtual void stateChanged() = 0;

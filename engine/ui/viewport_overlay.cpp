@@ -38,10 +38,15 @@ void EditorApp::poseChanged() {
   ++poseVersion_;
   const arap::Positions& pose = session_.pose();
   poseBounds_ = render::boundsOf(pose);
+  updateVertexNormals();
+}
+
+void EditorApp::updateVertexNormals() {
+  const arap::Positions& pose = session_.pose();
   // Vertex normals (area-weighted) only while there are handle points to cull with them.
   vertexNormals_.clear();
   if (session_.state().handles.empty()) return;
-  const arap::Triangles& t = session_.model().rest.triangles;
+  const arap::Triangles& t = surface();
   std::vector<glm::dvec3> normals(std::size_t(pose.rows()), glm::dvec3(0.0));
   for (Eigen::Index f = 0; f < t.rows(); ++f) {
     const glm::dvec3 a = at(pose, t(f, 0)), b = at(pose, t(f, 1)), c = at(pose, t(f, 2));
@@ -134,6 +139,9 @@ void EditorApp::drawPoints(ImDrawList* draw) {
       --budget;
       const glm::dvec3 p = at(pose, v);
       if (glm::dot(glm::dvec3(vertexNormals_[v]), camera_.eye - p) < 0) continue;
+      // A sliced volume shows only the vertices of the faces drawn (no normal: cut away or
+      // inside the solid).
+      if (slice_.on() && vertexNormals_[v] == glm::vec3(0.0f)) continue;
       const glm::dvec3 s = camera_.project(p);
       if (s.z < 0 || s.z > 1 || s.x < 0 || s.y < 0 || s.x >= camera_.width || s.y >= camera_.height)
         continue;
@@ -165,7 +173,7 @@ void EditorApp::drawDistortion(ImDrawList* draw) {
 
   // Front-facing triangles, far to near (painter's order): the map is drawn without a depth
   // buffer, translucent over the shaded mesh.
-  const arap::Triangles& t = session_.model().rest.triangles;
+  const arap::Triangles& t = surface();
   const std::size_t n = std::size_t(pose.rows());
   std::vector<glm::dvec3> screen(n);
   for (std::size_t v = 0; v < n; ++v) screen[v] = camera_.project(at(pose, v));

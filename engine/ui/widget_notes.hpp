@@ -35,4 +35,23 @@ class WidgetNotes {
   std::map<std::string, Rect> rects_;
 };
 
+/// A combo whose items are noted as "LABEL/ITEM" (and the box as "LABEL") for replays.
+inline bool comboNoted(WidgetNotes& notes, const char* label, int& index, const char* const* items,
+                       int count) {
+  bool changed = false;
+  const char* preview = index >= 0 && index < count ? items[index] : "";
+  const bool open = ImGui::BeginCombo(label, preview);
+  notes.note(label);
+  if (!open) return false;
+  for (int i = 0; i < count; ++i) {
+    if (ImGui::Selectable(items[i], i == index)) {
+      changed = i != index;
+      index = i;
+    }
+    notes.note(std::string(label) + "/" + items[i]);
+  }
+  ImGui::EndCombo();
+  return changed;
+}
+
 }  // namespace engine::ui

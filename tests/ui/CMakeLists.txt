@@ -6,7 +6,7 @@ add_executable(ui_tests tools_test.cpp undo_test.cpp script_test.cpp solver_driv
                         brush_test.cpp edit_tools_replay_test.cpp
                         recovery_test.cpp edit_recovery_test.cpp edit_memory_test.cpp
                         converge_replay_test.cpp toolbox_sections_test.cpp
-                        volume_planar_edit_test.cpp)
+                        volume_planar_edit_test.cpp slice_test.cpp slice_replay_test.cpp)
 target_link_libraries(ui_tests PRIVATE arap_ui_core arap_ui arap_render arap_warnings
                                        GTest::gtest_main PkgConfig::IMGUI)
 target_compile_definitions(ui_tests PRIVATE

@@ -20,6 +20,8 @@
 namespace {
 
 namespace fs = std::filesystem;
+using test::Difference;
+using test::difference;
 using test::Json;
 using test::runEditor;
 using test::ScriptBuilder;
@@ -52,28 +54,6 @@ void tap(ScriptBuilder& s, const std::string& key, Json mods = nullptr) {
   s.key(key, "press", mods);
   s.key(key, "release", mods);
   ++s.frame;
-}
-
-/// Pixels whose colour differs by more than 24 in some channel, in the rows above `rows`
-/// (all when 0), and the sum of their luminance change (b − a).
-struct Difference {
-  std::size_t pixels = 0;
-  double luminance = 0;
-};
-
-Difference difference(const engine::render::RgbaImage& a, const engine::render::RgbaImage& b,
-                      std::uint32_t rows = 0) {
-  Difference d;
-  const std::uint32_t height = rows ? std::min(rows, a.height) : a.height;
-  for (std::size_t i = 0; i < std::size_t(a.width) * height * 4; i += 4) {
-    int worst = 0;
-    for (int c = 0; c < 3; ++c)
-      worst = std::max(worst, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
-    if (worst <= 24) continue;
-    ++d.pixels;
-    for (int c = 0; c < 3; ++c) d.luminance += double(b.pixels[i + c]) - double(a.pixels[i + c]);
-  }
-  return d;
 }
 
 std::vector<std::uint8_t> regionOf(const arap::Scenario& s, std::size_t n) {

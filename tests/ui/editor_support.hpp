@@ -1,5 +1,6 @@
 #pragma once
-// Running `arap edit --replay` from a test, and building its scripts.
+// Running `arap edit --replay` from a test, building its scripts, and comparing its pictures.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arap/test_support.hpp"
+#include "engine/render/png.hpp"
 
 namespace test {
 
@@ -31,6 +33,28 @@ inline CliResult runEditor(const std::string& args) {
   r.out = readText(dir / "out");
   r.err = readText(dir / "err");
   return r;
+}
+
+/// Pixels whose colour differs by more than 24 in some channel, in the rows above `rows`
+/// (all when 0), and the sum of their luminance change (b − a).
+struct Difference {
+  std::size_t pixels = 0;
+  double luminance = 0;
+};
+
+inline Difference difference(const engine::render::RgbaImage& a, const engine::render::RgbaImage& b,
+                             std::uint32_t rows = 0) {
+  Difference d;
+  const std::uint32_t height = rows ? std::min(rows, a.height) : a.height;
+  for (std::size_t i = 0; i < std::size_t(a.width) * height * 4; i += 4) {
+    int worst = 0;
+    for (int c = 0; c < 3; ++c)
+      worst = std::max(worst, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
+    if (worst <= 24) continue;
+    ++d.pixels;
+    for (int c = 0; c < 3; ++c) d.luminance += double(b.pixels[i + c]) - double(a.pixels[i + c]);
+  }
+  return d;
 }
 
 struct ScriptBuilder {
