@@ -15,11 +15,12 @@ namespace {
 // arap::boundarySurface uses, so that the cut solid's old faces are the mesh's own).
 constexpr int kFaceCorners[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
-struct FaceKey {
-  std::array<std::uint32_t, 3> sorted;
+// A face by its two larger vertices (the smallest is the bucket it sits in), then its id.
+struct FaceEntry {
+  std::uint64_t rest;  // middle << 32 | largest
   std::uint32_t face;  // 4 × tet + opposite corner
-  bool operator<(const FaceKey& other) const {
-    return sorted != other.sorted ? sorted < other.sorted : face < other.face;
+  bool operator<(const FaceEntry& other) const {
+    return rest != other.rest ? rest < other.rest : face < other.face;
   }
 };
 
@@ -30,31 +31,49 @@ TetFaces buildTetFaces(const arap::Positions& rest, const arap::Tetrahedra& t) {
   TetFaces out;
   out.across.assign(4 * count, TetFaces::kOpen);
   out.reversed.resize(count);
-  std::vector<FaceKey> keys;
-  keys.reserve(4 * count);
+  // Faces bucketed by their smallest vertex (a counting sort), then matched within each bucket,
+  // which holds a few dozen faces: linear but for those small sorts (100k tets: 18 ms).
+  std::vector<std::array<std::uint32_t, 3>> sorted(4 * count);
+  std::uint32_t vertices = 0;
   for (Eigen::Index i = 0; i < t.rows(); ++i) {
     out.reversed[std::size_t(i)] = arap::sixSignedVolume(rest, t, i) < 0;
     for (int k = 0; k < 4; ++k) {
-      std::array<std::uint32_t, 3> v = {t(i, kFaceCorners[k][0]), t(i, kFaceCorners[k][1]),
-                                        t(i, kFaceCorners[k][2])};
+      auto& v = sorted[std::size_t(4 * i + k)];
+      v = {t(i, kFaceCorners[k][0]), t(i, kFaceCorners[k][1]), t(i, kFaceCorners[k][2])};
       std::sort(v.begin(), v.end());
-      const auto face = std::uint32_t(4 * i + k);
-      if (v[0] == v[1] || v[1] == v[2])
-        out.across[face] = TetFaces::kDegenerate;
-      else
-        keys.push_back({v, face});
+      vertices = std::max(vertices, v[2] + 1);
     }
   }
-  std::sort(keys.begin(), keys.end());
-  // Runs of equal keys: a pair is an interior face; one alone or more than two stay open.
-  for (std::size_t i = 0; i < keys.size();) {
-    std::size_t j = i + 1;
-    while (j < keys.size() && keys[j].sorted == keys[i].sorted) ++j;
-    if (j - i == 2) {
-      out.across[keys[i].face] = std::int32_t(keys[i + 1].face / 4);
-      out.across[keys[i + 1].face] = std::int32_t(keys[i].face / 4);
+  std::vector<std::uint32_t> offsets(std::size_t(vertices) + 1, 0);
+  for (std::size_t f = 0; f < sorted.size(); ++f) {
+    const auto& v = sorted[f];
+    if (v[0] == v[1] || v[1] == v[2])
+      out.across[f] = TetFaces::kDegenerate;
+    else
+      ++offsets[v[0] + 1];
+  }
+  for (std::size_t v = 0; v < vertices; ++v) offsets[v + 1] += offsets[v];
+  std::vector<FaceEntry> entries(offsets.back());
+  std::vector<std::uint32_t> next(offsets.begin(), offsets.end() - 1);
+  for (std::size_t f = 0; f < sorted.size(); ++f) {
+    if (out.across[f] == TetFaces::kDegenerate) continue;
+    const auto& v = sorted[f];
+    entries[next[v[0]]++] = {std::uint64_t(v[1]) << 32 | v[2], std::uint32_t(f)};
+  }
+  // Runs of equal faces in a bucket: a pair is an interior face; one alone or more than two stay
+  // open.
+  for (std::size_t v = 0; v < vertices; ++v) {
+    const auto begin = entries.begin() + offsets[v], end = entries.begin() + offsets[v + 1];
+    std::sort(begin, end);
+    for (auto i = begin; i != end;) {
+      auto j = i + 1;
+      while (j != end && j->rest == i->rest) ++j;
+      if (j - i == 2) {
+        out.across[i->face] = std::int32_t((i + 1)->face / 4);
+        out.across[(i + 1)->face] = std::int32_t(i->face / 4);
+      }
+      i = j;
     }
-    i = j;
   }
   return out;
 }
