@@ -11,10 +11,6 @@ namespace engine::ui {
 
 namespace {
 
-// Corners of the face opposite corner k, facing out of a positively oriented tet (the order
-// arap::boundarySurface uses, so that the cut solid's old faces are the mesh's own).
-constexpr int kFaceCorners[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-
 // A face by its two larger vertices (the smallest is the bucket it sits in), then its id.
 struct FaceEntry {
   std::uint64_t rest;  // middle << 32 | largest
@@ -39,7 +35,8 @@ TetFaces buildTetFaces(const arap::Positions& rest, const arap::Tetrahedra& t) {
     out.reversed[std::size_t(i)] = arap::sixSignedVolume(rest, t, i) < 0;
     for (int k = 0; k < 4; ++k) {
       auto& v = sorted[std::size_t(4 * i + k)];
-      v = {t(i, kFaceCorners[k][0]), t(i, kFaceCorners[k][1]), t(i, kFaceCorners[k][2])};
+      v = {t(i, arap::kTetFaceCorners[k][0]), t(i, arap::kTetFaceCorners[k][1]),
+           t(i, arap::kTetFaceCorners[k][2])};
       std::sort(v.begin(), v.end());
       vertices = std::max(vertices, v[2] + 1);
     }
@@ -128,9 +125,9 @@ arap::Triangles keptBoundary(const arap::Tetrahedra& t, const TetFaces& faces,
     const bool reversed = faces.reversed[i] != 0;
     for (int k = 0; k < 4; ++k) {
       if (!shown(4 * i + std::size_t(k))) continue;
-      out(row, 0) = t(tet, kFaceCorners[k][0]);
-      out(row, 1) = t(tet, kFaceCorners[k][reversed ? 2 : 1]);
-      out(row, 2) = t(tet, kFaceCorners[k][reversed ? 1 : 2]);
+      out(row, 0) = t(tet, arap::kTetFaceCorners[k][0]);
+      out(row, 1) = t(tet, arap::kTetFaceCorners[k][reversed ? 2 : 1]);
+      out(row, 2) = t(tet, arap::kTetFaceCorners[k][reversed ? 1 : 2]);
       ++row;
     }
   }

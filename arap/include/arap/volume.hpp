@@ -13,6 +13,10 @@ namespace arap {
 /// for a positively oriented tetrahedron.
 double sixSignedVolume(const Positions& positions, const Tetrahedra& tetrahedra, Eigen::Index t);
 
+/// Corners of the face opposite corner k of a tetrahedron, in the order that faces out of a
+/// positively oriented one (the order boundarySurface lists them in).
+inline constexpr int kTetFaceCorners[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
 /// The faces used by exactly one tetrahedron, in tetrahedron order and, within one, the faces
 /// opposite corners 0, 1, 2, 3: (1,2,3), (0,3,2), (0,1,3), (0,2,1). Those face out of a positively
 /// oriented tetrahedron; a negatively oriented one has them reversed, so that each face points

@@ -13,9 +13,6 @@
 namespace arap {
 namespace {
 
-// Corners of the face opposite corner k, turned outward for a positively oriented tetrahedron.
-constexpr int kFaceCorners[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-
 struct FaceKey {
   std::array<std::uint32_t, 3> sorted;
   std::uint32_t face;  // 4 × tetrahedron + opposite corner
@@ -32,8 +29,8 @@ void forEachFace(const Tetrahedra& t, Visit visit) {
   keys.reserve(4 * static_cast<std::size_t>(t.rows()));
   for (Eigen::Index i = 0; i < t.rows(); ++i) {
     for (int k = 0; k < 4; ++k) {
-      std::array<std::uint32_t, 3> v = {t(i, kFaceCorners[k][0]), t(i, kFaceCorners[k][1]),
-                                        t(i, kFaceCorners[k][2])};
+      std::array<std::uint32_t, 3> v = {t(i, kTetFaceCorners[k][0]), t(i, kTetFaceCorners[k][1]),
+                                        t(i, kTetFaceCorners[k][2])};
       if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) continue;
       std::sort(v.begin(), v.end());
       keys.push_back({v, static_cast<std::uint32_t>(4 * i + k)});
@@ -72,9 +69,9 @@ Triangles boundarySurface(const Positions& p, const Tetrahedra& t) {
     const int k = static_cast<int>(single[f] % 4);
     const bool reversed = sixSignedVolume(p, t, tet) < 0;
     const auto row = static_cast<Eigen::Index>(f);
-    out(row, 0) = t(tet, kFaceCorners[k][0]);
-    out(row, 1) = t(tet, kFaceCorners[k][reversed ? 2 : 1]);
-    out(row, 2) = t(tet, kFaceCorners[k][reversed ? 1 : 2]);
+    out(row, 0) = t(tet, kTetFaceCorners[k][0]);
+    out(row, 1) = t(tet, kTetFaceCorners[k][reversed ? 2 : 1]);
+    out(row, 2) = t(tet, kTetFaceCorners[k][reversed ? 1 : 2]);
   }
   return out;
 }
