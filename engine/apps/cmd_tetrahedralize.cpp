@@ -192,6 +192,8 @@ arap::Result<arap::Mesh> runGmsh(const fs::path& program, const arap::Mesh& surf
 // mean the same vertices on the volume. TetGen keeps that order; Gmsh renumbers the vertices it
 // merges from the STL and may round them in the last bit, so each is matched to the volume
 // vertex within 1e-9 of the diagonal (a grid of cells that size, searched in the 27 around it).
+// A surface vertex on no triangle, which neither tool keeps, stays where it was, in no
+// tetrahedron; two at one position that the tool merged are refused.
 arap::Result<arap::Mesh> keepSurfaceOrder(const arap::Mesh& surface, arap::Mesh volume,
                                           const std::string& tool) {
   const double cell = 1e-9 * std::max(arap::boundingBoxDiagonal(surface.positions), 1e-300);
@@ -205,12 +207,14 @@ arap::Result<arap::Mesh> keepSurfaceOrder(const arap::Mesh& surface, arap::Mesh 
     grid[key(volume.positions.row(v).transpose())].push_back(v);
 
   const Eigen::Index n = volume.positions.rows();
-  std::vector<Eigen::Index> order;  // new index -> old index
-  std::vector<bool> taken(static_cast<std::size_t>(n), false);
+  std::vector<bool> onTriangle(surface.vertexCount(), false);
+  for (std::uint32_t v : surface.triangles.reshaped()) onTriangle[v] = true;
+  std::vector<Eigen::Index> order;  // new index -> the volume's index, or −1: kept isolated
+  std::vector<Eigen::Index> takenBy(static_cast<std::size_t>(n), -1);  // the surface vertex
   for (Eigen::Index s = 0; s < surface.positions.rows(); ++s) {
     const Eigen::Vector3d p = surface.positions.row(s).transpose();
     const Key k = key(p);
-    Eigen::Index best = -1;
+    Eigen::Index best = -1, twin = -1;
     double bestDistance = cell;
     for (std::int64_t dx = -1; dx <= 1; ++dx)
       for (std::int64_t dy = -1; dy <= 1; ++dy)
@@ -219,25 +223,39 @@ arap::Result<arap::Mesh> keepSurfaceOrder(const arap::Mesh& surface, arap::Mesh 
           if (found == grid.end()) continue;
           for (Eigen::Index v : found->second) {
             const double d = (volume.positions.row(v).transpose() - p).norm();
-            if (!taken[std::size_t(v)] && d <= bestDistance) best = v, bestDistance = d;
+            if (d > cell) continue;
+            if (takenBy[std::size_t(v)] >= 0)
+              twin = takenBy[std::size_t(v)];
+            else if (d <= bestDistance)
+              best = v, bestDistance = d;
           }
         }
+    if (best < 0 && !onTriangle[std::size_t(s)]) {
+      order.push_back(-1);  // on no triangle, so in no tetrahedron: kept, isolated, in place
+      continue;
+    }
+    if (best < 0 && twin >= 0)
+      return arap::makeError("surface vertices " + std::to_string(twin) + " and " +
+                             std::to_string(s) + " are at the same position, and " + tool +
+                             " made them one: weld duplicate vertices first");
     if (best < 0)
       return arap::makeError(tool + " left out or moved surface vertex " + std::to_string(s));
-    taken[std::size_t(best)] = true;
+    takenBy[std::size_t(best)] = s;
     order.push_back(best);
   }
   for (Eigen::Index v = 0; v < n; ++v)
-    if (!taken[std::size_t(v)]) order.push_back(v);
+    if (takenBy[std::size_t(v)] < 0) order.push_back(v);
 
+  const auto total = static_cast<Eigen::Index>(order.size());
   std::vector<std::uint32_t> renumber(static_cast<std::size_t>(n));
-  arap::Positions positions(n, 3);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    renumber[std::size_t(order[std::size_t(i)])] = std::uint32_t(i);
+  arap::Positions positions(total, 3);
+  for (Eigen::Index i = 0; i < total; ++i) {
+    const Eigen::Index from = order[std::size_t(i)];
+    if (from >= 0) renumber[std::size_t(from)] = std::uint32_t(i);
     if (i < surface.positions.rows())
       positions.row(i) = surface.positions.row(i);
     else
-      positions.row(i) = volume.positions.row(order[std::size_t(i)]);
+      positions.row(i) = volume.positions.row(from);
   }
   for (auto& index : volume.tetrahedra.reshaped()) index = renumber[index];
   return arap::makeVolumeMesh(std::move(positions), std::move(volume.tetrahedra));

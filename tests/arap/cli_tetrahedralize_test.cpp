@@ -112,6 +112,52 @@ TEST(CliTetrahedralize, GmshFillsTheTubeAndKeepsItsVertexOrder) {
   EXPECT_GT(fine, 2 * coarse);
 }
 
+// A vertex on no triangle (which neither tool keeps) stays at its index, isolated; two surface
+// vertices at one position, which the tools make one, are refused with both named.
+TEST(CliTetrahedralize, KeepsAnIsolatedVertexAndRefusesDuplicates) {
+  if (!onPath("tetgen") && !onPath("gmsh")) GTEST_SKIP() << "neither tetgen nor gmsh is installed";
+  for (const std::string tool : {"tetgen", "gmsh"}) {
+    if (!onPath(tool)) continue;
+    SCOPED_TRACE(tool);
+    test::TempDir dir;
+    arap::Mesh tube = arap::makeTube(8, 8);
+    const Eigen::Index n = tube.positions.rows();
+    arap::Mesh isolated = tube;
+    isolated.positions.conservativeResize(n + 1, 3);
+    isolated.positions.row(n) = Eigen::RowVector3d(5, 5, 5);
+    ASSERT_TRUE(arap::writeMesh(dir / "isolated.obj", isolated).ok());
+    const test::CliResult r =
+        test::runCli("tetrahedralize " + quote(dir / "isolated.obj") + " -o " +
+                     quote(dir / "isolated.mesh") + " --tool " + tool);
+    ASSERT_EQ(r.status, 0) << r.err;
+    arap::Result<arap::Mesh> volume = arap::readMesh(dir / "isolated.mesh");
+    ASSERT_TRUE(volume.ok()) << volume.error().message;
+    EXPECT_EQ(volume->positions.topRows(n + 1), isolated.positions);
+    EXPECT_FALSE((volume->tetrahedra.array() == std::uint32_t(n)).any());
+
+    arap::Mesh duplicate = tube;
+    duplicate.positions.conservativeResize(n + 1, 3);
+    duplicate.positions.row(n) = tube.positions.row(0);
+    for (Eigen::Index f = 0; f < duplicate.triangles.rows(); ++f)
+      for (int c = 0; c < 3; ++c)
+        if (duplicate.triangles(f, c) == 0) {
+          duplicate.triangles(f, c) = std::uint32_t(n);
+          f = duplicate.triangles.rows() - 1;  // one face only
+          break;
+        }
+    ASSERT_TRUE(arap::writeMesh(dir / "duplicate.obj", duplicate).ok());
+    const test::CliResult d =
+        test::runCli("tetrahedralize " + quote(dir / "duplicate.obj") + " -o " +
+                     quote(dir / "duplicate.mesh") + " --tool " + tool);
+    EXPECT_EQ(d.status, 2);
+    EXPECT_NE(d.err.find("surface vertices 0 and " + std::to_string(n) +
+                         " are at the same position, and " + tool + " made them one"),
+              std::string::npos)
+        << d.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "duplicate.mesh"));
+  }
+}
+
 TEST(CliTetrahedralize, NamesWhatToInstallWhenNoToolIsFound) {
   test::TempDir dir;
   ASSERT_TRUE(arap::writeMesh(dir / "tube.obj", arap::makeTube(4, 5)).ok());
