@@ -29,6 +29,28 @@ struct DenseArap {
 };
 
 /// ½ cot of the angle at corner k of each triangle, from the angle itself.
+/// Spokes: a group per vertex i holding (i, j, weight(w_ij)) for each neighbour j, with w_ij the
+/// sum of the `contributions` (a, b, c) to edge {a, b} (each element's share) and `weight` what
+/// the weight type makes of that sum (clamping after the sum, or uniform).
+template <class Weight>
+inline void addSpokeGroups(DenseArap& d, Eigen::Index n,
+                           const std::vector<WeightedEdge>& contributions, Weight weight) {
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXi adjacent = Eigen::MatrixXi::Zero(n, n);
+  for (const WeightedEdge& e : contributions) {
+    w(e.a, e.b) += e.w, w(e.b, e.a) += e.w;
+    adjacent(e.a, e.b) = adjacent(e.b, e.a) = 1;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::vector<WeightedEdge> g;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (adjacent(i, j))
+        g.push_back(
+            {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), weight(w(i, j))});
+    d.groups.push_back(std::move(g));
+  }
+}
+
 inline std::vector<double> halfCotAngles(const arap::Positions& p, const arap::Triangles& t) {
   std::vector<double> out;
   for (Eigen::Index f = 0; f < t.rows(); ++f)

@@ -76,23 +76,12 @@ test::DenseArap denseModel(const arap::Mesh& m, WeightType weights, EnergyType e
     }
     return d;
   }
-  const auto n = m.positions.rows();
-  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(n, n);
-  Eigen::MatrixXi adjacent = Eigen::MatrixXi::Zero(n, n);
+  std::vector<test::WeightedEdge> contributions;
   for (Eigen::Index f = 0; f < m.triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const auto a = m.triangles(f, (k + 1) % 3), b = m.triangles(f, (k + 2) % 3);
-      w(a, b) += half[3 * f + k], w(b, a) += half[3 * f + k];
-      adjacent(a, b) = adjacent(b, a) = 1;
-    }
-  for (Eigen::Index i = 0; i < n; ++i) {
-    std::vector<test::WeightedEdge> g;
-    for (Eigen::Index j = 0; j < n; ++j)
-      if (adjacent(i, j))
-        g.push_back(
-            {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), weight(w(i, j))});
-    d.groups.push_back(std::move(g));
-  }
+    for (int k = 0; k < 3; ++k)
+      contributions.push_back(
+          {m.triangles(f, (k + 1) % 3), m.triangles(f, (k + 2) % 3), half[3 * f + k]});
+  test::addSpokeGroups(d, m.positions.rows(), contributions, weight);
   return d;
 }
 

@@ -93,23 +93,14 @@ test::DenseArap denseModel(const arap::Mesh& m, WeightType weights, EnergyType e
     return d;
   }
   // Spokes: w_ij = Σ_t c^t_ij, clamped after the sum.
-  const auto n = m.positions.rows();
-  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(n, n);
-  Eigen::MatrixXi adjacent = Eigen::MatrixXi::Zero(n, n);
+  std::vector<test::WeightedEdge> contributions;
   for (Eigen::Index t = 0; t < m.tetrahedra.rows(); ++t)
-    for (int k = 0; k < 6; ++k) {
-      const auto a = m.tetrahedra(t, test::kPairs[k][0]), b = m.tetrahedra(t, test::kPairs[k][1]);
-      w(a, b) += c[6 * t + k], w(b, a) += c[6 * t + k];
-      adjacent(a, b) = adjacent(b, a) = 1;
-    }
-  for (Eigen::Index i = 0; i < n; ++i) {
-    std::vector<test::WeightedEdge> g;
-    for (Eigen::Index j = 0; j < n; ++j)
-      if (adjacent(i, j))
-        g.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j),
-                     weights == WeightType::Uniform ? 1.0 : clamp(w(i, j), weights)});
-    d.groups.push_back(std::move(g));
-  }
+    for (int k = 0; k < 6; ++k)
+      contributions.push_back(
+          {m.tetrahedra(t, test::kPairs[k][0]), m.tetrahedra(t, test::kPairs[k][1]), c[6 * t + k]});
+  test::addSpokeGroups(d, m.positions.rows(), contributions, [&](double w) {
+    return weights == WeightType::Uniform ? 1.0 : clamp(w, weights);
+  });
   return d;
 }
 
