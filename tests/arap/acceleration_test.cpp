@@ -230,6 +230,42 @@ TEST(StoppingRule, EstimatesTheDistanceFromTheContractionRate) {
   for (int j = 0; j < 10; ++j) EXPECT_FALSE(never.add(0.0));
 }
 
+// An accelerated sequence's residuals can fall faster than its distance to the fixed point: the
+// rule also takes the plain map's own contraction along the steps, when the deformer gives it.
+TEST(StoppingRule, TakesThePlainMapsRateWhenItIsSlower) {
+  // Residuals falling at 0.8 an iteration, the plain map contracting at 0.999 along the steps:
+  // the distance is about r_k / 0.001, so 1e-8 needs r_k ≤ 1e-11.
+  arap::ConvergenceMonitor monitor(1e-8);
+  int k = 0;
+  while (!monitor.add(1e-4 * std::pow(0.8, k), 0.999) && k < 1000) ++k;
+  EXPECT_LE(1e-4 * std::pow(0.8, k) / 1e-3, 1.01e-8);
+  EXPECT_GT(1e-4 * std::pow(0.8, k - 3) / 1e-3, 1e-8);
+  // Without the plain rate, or with one of 1 or more (no contraction along that step: left
+  // out), the residuals' own rate decides (r_k / 0.2 ≤ 1e-8).
+  for (double plain : {-1.0, 1.5}) {
+    arap::ConvergenceMonitor residualsOnly(1e-8);
+    k = 0;
+    while (!residualsOnly.add(1e-4 * std::pow(0.8, k), plain) && k < 1000) ++k;
+    EXPECT_LE(1e-4 * std::pow(0.8, k) / 0.2, 1.01e-8) << plain;
+    EXPECT_GT(1e-4 * std::pow(0.8, k - 3) / 0.2, 1e-8) << plain;
+  }
+}
+
+// At the default tolerance an Anderson run on a tube stops within it of the fixed point. Judged
+// by the residuals' rate alone it stopped 2.0e-8 of the diagonal from it here.
+TEST(StoppingRule, AnAcceleratedRunAtTheDefaultToleranceIsWithinIt) {
+  const arap::Mesh tube = arap::makeTube(96, 32);
+  const arap::Scenario s = arap::makeBendScenario(tube);
+  const auto model = arap::buildModel(tube, WeightType::CotanClamped, s.energy);
+  const Solved exact =
+      solve(model, s.constraints, {.acceleration = Acceleration::Anderson, .tolerance = 1e-13});
+  ASSERT_TRUE(exact.converged);
+  const Solved run = solve(model, s.constraints, {.acceleration = Acceleration::Anderson});
+  ASSERT_TRUE(run.converged);
+  EXPECT_LT(rmsOverDiagonal(run.positions, exact.positions), arap::kDefaultTolerance)
+      << "after " << run.stats.size() << " iterations";
+}
+
 // After a change the first iterations decay fast (the pose was near the old solution) and say
 // nothing of the slow modes that follow: no verdict before a full span of history.
 TEST(StoppingRule, NeverStopsOnAShortHistory) {

@@ -8,9 +8,16 @@
 // small step does not mean a small error: the distance to the fixed point is about
 // r_k / (1 − ρ). The rule estimates ρ from the residuals of the last five iterations,
 // ρ = (r_k / r_{k−5})^{1/5}, and stops when r_k / (1 − ρ) ≤ tolerance on two consecutive
-// iterations, or when r_k has reached double round-off (1e-14). Only iterations since the last
-// change of targets, constraints, pose or options count, and no run stops before its tenth: the
-// first iterations after a change decay fast (the pose was near the old solution) and a rate
+// iterations, or when r_k has reached double round-off (1e-14). An accelerated sequence's
+// residuals fall faster than its distance to the fixed point, which the plain map's slow modes
+// set: so ρ is taken no lower than the largest of the plain map's contractions along the last
+// five steps, ‖G(x_k) − G(x_{k−1})‖ / ‖x_k − x_{k−1}‖ (the deformer has both images; for plain
+// steps they are the residuals' ratios; one of 1 or more, no contraction along that step, is
+// left out). With the residuals' rate alone an Anderson run at 1e-8 stopped 1.5e-7 of the
+// diagonal from the fixed point on a 6.4k-vertex tube, 2e-8 on a 3k one (a geometric mean of the
+// plain rates instead of their largest still left 3.9e-8 on the 3k tube). Only iterations since the
+// last change of targets, constraints, pose or options count, and no run stops before its tenth:
+// the first iterations after a change decay fast (the pose was near the old solution) and a rate
 // judged on them is that of modes already gone, not of the slow (bending) ones that follow. A
 // rule that judged after three iterations stopped the editor three iterations after a drag,
 // 2e-2 of the diagonal from the result.
@@ -44,8 +51,10 @@ class ConvergenceMonitor {
   double tolerance() const { return tolerance_; }
   /// Starts over (the problem changed).
   void reset();
-  /// Records one iteration's residual r_k; returns converged().
-  bool add(double residual);
+  /// Records one iteration's residual r_k and, where known (≥ 0), the plain map's contraction
+  /// along the step that led to it, ‖G(x_k) − G(x_{k−1})‖ / ‖x_k − x_{k−1}‖; returns
+  /// converged().
+  bool add(double residual, double plainRate = -1);
   bool converged() const { return converged_; }
   /// The residual has reached the local step's noise (within kPrecisionMargin of
   /// setPrecision()'s round-off, or stopped falling within kStallMargin of it) while the
@@ -67,8 +76,10 @@ class ConvergenceMonitor {
   double tolerance_;
   double precision_ = 2.220446049250313e-16;
   std::array<double, kRateSpan + 1> history_{};  // ring of the last residuals
+  std::array<double, kRateSpan> plainRates_{};   // ring of the last plain-map rates below 1
   int count_ = 0;
-  int passed_ = 0;  // consecutive iterations under the tolerance
+  int plainCount_ = 0;  // plain-map rates recorded since the last reset
+  int passed_ = 0;      // consecutive iterations under the tolerance
   double estimate_ = 0;
   bool converged_ = false;
   bool needsPrecision_ = false;

@@ -114,9 +114,10 @@ class Deformer {
   // sr_arap's residual test of an accelerated iterate, made at the next iteration.
   bool checkPending_ = false;
   double pendingResidual_ = 0;
-  FreeVectors pendingImage_;  // the plain image to fall back to
-  int sinceChange_ = 0;       // iterations since the last change
-  double firstResidual_ = 0;  // the residual of the first of them
+  FreeVectors pendingImage_;                  // the plain image to fall back to
+  FreeVectors previousFree_, previousImage_;  // x_{k−1} and G(x_{k−1}): the plain map's rate
+  int sinceChange_ = 0;                       // iterations since the last change
+  double firstResidual_ = 0;                  // the residual of the first of them
   ConvergenceMonitor monitor_;
 };
 

@@ -179,6 +179,18 @@ IterationStats Deformer::iterate() {
     }
   }
 
+  // The plain map's contraction along the step that led here, ‖G(x_k) − G(x_{k−1})‖ /
+  // ‖x_k − x_{k−1}‖: after a plain step r_k / r_{k−1}, the rate the stopping rule reads off the
+  // residuals; after an accelerated one the rate of the map itself, which the residuals of an
+  // accelerated sequence understate (see convergence.hpp).
+  double plainRate = -1;  // none: the first iteration since a change
+  if (sinceChange_ > 1 && previousFree_.rows() == free_.rows()) {
+    const double moved = (free_ - previousFree_).norm();
+    if (moved > 0) plainRate = (image_ - previousImage_).norm() / moved;
+  }
+  previousFree_ = free_;
+  previousImage_ = image_;
+
   bool accepted = false;
   if (options_.acceleration == Acceleration::Anderson) {
     auto phase = Clock::now();
@@ -231,7 +243,7 @@ IterationStats Deformer::iterate() {
   if (!accepted) moveTo(image_, stats);  // this iteration's energy and the next right-hand side
   stats.accelerated = accepted;
   stats.energy = energy_;
-  monitor_.add(stats.residual);
+  monitor_.add(stats.residual, plainRate);
   stats.ms = msSince(start);
   return stats;
 }
