@@ -182,8 +182,9 @@ bool readEvent(const Json& j, InputEvent& e, std::string& error) {
       return true;
     case EventType::Converge: {
       double iterations = 1000;
-      if (!number("iterations", iterations, false) || iterations < 1)
-        return error = "\"iterations\" must be ≥ 1", false;
+      // Bounded so that the count fits an int (a fuzzer's 1e110 did not).
+      if (!number("iterations", iterations, false) || !(iterations >= 1 && iterations <= 1e9))
+        return error = "\"iterations\" must be from 1 to 1e9", false;
       e.iterations = static_cast<int>(iterations);
       if (!number("tolerance", e.tolerance, false) || e.tolerance < 0)
         return error = "\"tolerance\" must be ≥ 0", false;

@@ -62,6 +62,12 @@ TEST(Script, RejectsBadEventsWithTheirIndex) {
   EXPECT_FALSE(parseScript("[1,2]", "x"));
   EXPECT_FALSE(parseScript(R"({"events":[{"frame":-1,"type":"quit"}]})", "x"));
   EXPECT_FALSE(parseScript(R"({"events":[{"frame":0,"type":"save_mesh"}]})", "x"));
+  // An iteration count beyond an int is refused, not converted (a fuzzer's 1e110).
+  auto huge = parseScript(R"({"events":[{"frame":0,"type":"converge","iterations":1e110}]})", "x");
+  ASSERT_FALSE(huge);
+  EXPECT_NE(huge.error().message.find("\"iterations\" must be from 1 to 1e9"), std::string::npos)
+      << huge.error().message;
+  EXPECT_TRUE(parseScript(R"({"events":[{"frame":0,"type":"converge","iterations":1e9}]})", "x"));
 }
 
 TEST(Script, WidgetTextAndDropEvents) {
