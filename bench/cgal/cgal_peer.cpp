@@ -164,7 +164,7 @@ arap::Result<ArapFigures> runArap(const std::string& name, const arap::ArapModel
   auto local = arap::makeCpuLocalStep(model);
 
   {  // Accelerated, as `arap bench` runs it, until CGAL's energy is reached.
-    arap::Deformer deformer(model, *local, {.acceleration = arap::Acceleration::Anderson});
+    arap::Deformer deformer(model, *local, arap::DeformerOptions{});  // the default accelerator
     const int limit = std::max(2 * args.iterations, 50);
     std::vector<double> iterationMs;
     const auto t = Clock::now();
@@ -195,7 +195,7 @@ nlohmann::json checkAgreement(const arap::ArapModel& model, const arap::Constrai
                               const ArapFigures& arapRun, const CgalFigures& cgalRun,
                               const Args& args) {
   auto local = arap::makeCpuLocalStep(model);
-  arap::Deformer deformer(model, *local, {.acceleration = arap::Acceleration::Anderson});
+  arap::Deformer deformer(model, *local, arap::DeformerOptions{});  // the default accelerator
   deformer.setSystem(arapRun.system, constraints);
   const auto stats = deformer.run(kCheckLimit, kCheckTolerance);
   const double diagonal = arap::boundingBoxDiagonal(model.rest.positions);

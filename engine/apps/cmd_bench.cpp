@@ -28,6 +28,7 @@ struct BenchArgs {
   int plainLimit = 3000;
   int accelLimit = kMaxIterations;
   int window = 5;
+  std::string accel = "lbfgs";
   std::string backend = "cpu";
   std::string weights = "cotan_clamped";
   std::string energy = "spokes";
@@ -120,7 +121,7 @@ nlohmann::json multiresRun(const arap::ArapModel& model, arap::LocalStep& step,
   const auto hierarchy = arap::Hierarchy::build(model);
   arap::MultiresStart coarse(
       hierarchy, constraints,
-      {.deformer = {.acceleration = arap::Acceleration::Anderson, .window = args.window}});
+      {.deformer = {.acceleration = *arap::parseAcceleration(args.accel), .window = args.window}});
   const double setupMs = msSince(start);
   std::vector<arap::MultiresLevelStats> levels;
   const auto solving = std::chrono::steady_clock::now();
@@ -128,7 +129,7 @@ nlohmann::json multiresRun(const arap::ArapModel& model, arap::LocalStep& step,
   const double coarseMs = msSince(solving);
   const ConvergeRun fine =
       converge(model, step, system, constraints,
-               {.acceleration = arap::Acceleration::Anderson, .window = args.window},
+               {.acceleration = *arap::parseAcceleration(args.accel), .window = args.window},
                args.accelLimit, &pose);
   nlohmann::json out = describe(fine, factorizeMs + setupMs + coarseMs);
   nlohmann::json list = nlohmann::json::array();
@@ -210,9 +211,10 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
   // To convergence, without and with acceleration, under the default stopping rule.
   const ConvergeRun plain = converge(model, *choice->step, system, bend.constraints,
                                      {.acceleration = arap::Acceleration::None}, args.plainLimit);
-  const ConvergeRun accelerated = converge(
-      model, *choice->step, system, bend.constraints,
-      {.acceleration = arap::Acceleration::Anderson, .window = args.window}, args.accelLimit);
+  const ConvergeRun accelerated =
+      converge(model, *choice->step, system, bend.constraints,
+               {.acceleration = *arap::parseAcceleration(args.accel), .window = args.window},
+               args.accelLimit);
   std::vector<double> accelIteration;
   for (const auto& it : accelerated.iterations) accelIteration.push_back(it.ms);
   nlohmann::json toPlain1000 = nullptr;
@@ -220,7 +222,7 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
     const double goal = plain.iterations[999].energy * (1 + 1e-9);
     toPlain1000 = {{"energy", plain.iterations[999].energy},
                    {"none", timeToEnergy(plain, factorizeMs, goal)},
-                   {"anderson", timeToEnergy(accelerated, factorizeMs, goal)}};
+                   {"accelerated", timeToEnergy(accelerated, factorizeMs, goal)}};
   }
   const bool useMultires = arap::multiresRefusal(model).empty() &&
                            (multires == arap::MultiresMode::On ||
@@ -257,7 +259,8 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                         {"converge",
                          {{"tolerance", arap::kDefaultTolerance},
                           {"none", describe(plain, factorizeMs)},
-                          {"anderson", describe(accelerated, factorizeMs)},
+                          {"accelerated", describe(accelerated, factorizeMs)},
+                          {"acceleration", args.accel},
                           {"multires", multiresFigures}}},
                         {"to_plain_1000_energy", toPlain1000}};
 }
@@ -285,14 +288,14 @@ int runBench(const BenchArgs& args) {
           name.c_str(), c["multires"]["converged"].get<bool>() ? 1 : 0,
           c["multires"]["iterations"].get<int>(), c["multires"]["ms"].get<double>(),
           c["multires"]["setup_ms"].get<double>(), c["multires"]["coarse_ms"].get<double>(),
-          c["anderson"]["converged"].get<bool>() ? 1 : 0, c["anderson"]["ms"].get<double>());
+          c["accelerated"]["converged"].get<bool>() ? 1 : 0, c["accelerated"]["ms"].get<double>());
     std::fprintf(stderr,
                  "%s: factorize %.1f ms (again %.1f), iteration %.2f ms (local %.2f, global "
                  "%.2f), converged in %d iterations / %.0f ms accelerated, %d / %.0f ms plain\n",
                  name.c_str(), (*r)["factorize_ms"].get<double>(),
                  (*r)["refactorize_ms"].get<double>(), (*r)["iteration_ms"].get<double>(),
                  (*r)["local_ms"].get<double>(), (*r)["global_ms"].get<double>(),
-                 c["anderson"]["iterations"].get<int>(), c["anderson"]["ms"].get<double>(),
+                 c["accelerated"]["iterations"].get<int>(), c["accelerated"]["ms"].get<double>(),
                  c["none"]["iterations"].get<int>(), c["none"]["ms"].get<double>());
     out.push_back(std::move(*r));
     return 0;
@@ -333,6 +336,8 @@ void registerBench(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--accel-limit", args->accelLimit,
                   "most iterations of the accelerated run to convergence (igea needs ~5600)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--accel", args->accel, "the accelerated runs' acceleration: anderson or lbfgs")
+      ->check(CLI::IsMember({"anderson", "lbfgs"}));
   cmd->add_option("--accel-window", args->window, "Anderson's history length")
       ->check(CLI::Range(1, 50));
   cmd->add_option("--weights", args->weights, "cotan, cotan_clamped or uniform");

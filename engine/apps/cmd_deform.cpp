@@ -18,7 +18,7 @@ struct DeformArgs {
   std::string scenario;
   int iterations = -1;
   double tolerance = arap::kDefaultTolerance;
-  std::string accel = "anderson";
+  std::string accel = "lbfgs";
   int accelWindow = 5;
   std::string backend = "auto";
   std::string device;
@@ -46,7 +46,7 @@ int runDeform(const DeformArgs& args) {
   if (args.tolerance < 0 || !std::isfinite(args.tolerance))
     return badInput("--tolerance must be a finite number ≥ 0");
   auto accel = arap::parseAcceleration(args.accel);
-  if (!accel) return badInput("--accel must be none or anderson");
+  if (!accel) return badInput("--accel must be none, anderson or lbfgs");
   auto multires = arap::parseMultiresMode(args.multires);
   if (!multires) return badInput("--multires must be auto, on or off");
 
@@ -105,7 +105,7 @@ void registerDeform(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--tolerance", args->tolerance,
                   "converged when the estimated RMS distance to the solution is under this "
                   "fraction of the bounding-box diagonal (default 1e-8; 0: run every iteration)");
-  cmd->add_option("--accel", args->accel, "acceleration: anderson (default) or none");
+  cmd->add_option("--accel", args->accel, "acceleration: lbfgs (default), anderson or none");
   cmd->add_option("--accel-window", args->accelWindow, "Anderson's history length (default 5)")
       ->check(CLI::Range(1, 50));
   cmd->add_option("--backend", args->backend, kBackendHelp);

@@ -22,7 +22,7 @@ struct DeformOptions {
   std::filesystem::path meshRoot;              // empty: the scenario's folder, then its parent
   int iterations = -1;                         // < 0: until converged (at most kMaxIterations)
   double tolerance = arap::kDefaultTolerance;  // see arap/convergence.hpp; 0: never converged
-  arap::Acceleration acceleration = arap::Acceleration::Anderson;
+  arap::Acceleration acceleration = arap::Acceleration::Lbfgs;
   int accelWindow = 5;
   Backend backend = Backend::Auto;
   std::string deviceName;
@@ -48,7 +48,7 @@ struct DeformResult {
   std::string solver;
   double factorizeMs = 0;
   std::string ordering;
-  arap::Acceleration acceleration = arap::Acceleration::Anderson;
+  arap::Acceleration acceleration = arap::Acceleration::Lbfgs;
   int accelWindow = 5;
   double tolerance = 0;
   bool converged = false;

@@ -27,7 +27,7 @@ struct DeformReport {
   std::string solver;
   double factorizeMs = 0;
   std::string ordering;
-  arap::Acceleration acceleration = arap::Acceleration::Anderson;
+  arap::Acceleration acceleration = arap::Acceleration::Lbfgs;
   int accelWindow = 5;
   double tolerance = 0;
   bool converged = false;

@@ -221,11 +221,11 @@ void EditorApp::drawToolbox(float column, float maxHeight) {
 void EditorApp::drawSolverSection() {
   const char* ellipsis = panels_.fullFont ? "\u2026" : "...";
   // The solve runs on its own thread until converged; these set how it stops and how fast.
-  bool anderson = session_.solver().acceleration() == arap::Acceleration::Anderson;
-  if (ImGui::Checkbox("accelerate", &anderson))
-    session_.solver().setAcceleration(anderson ? arap::Acceleration::Anderson
-                                               : arap::Acceleration::None);
-  widgets_.note("accelerate");
+  // In arap::Acceleration's order.
+  static const char* const kAccelerations[] = {"none", "anderson", "lbfgs"};
+  int acceleration = static_cast<int>(session_.solver().acceleration());
+  if (comboNoted(widgets_, "acceleration", acceleration, kAccelerations, 3))
+    session_.solver().setAcceleration(static_cast<arap::Acceleration>(acceleration));
   float tolerance = float(tolerance_);
   if (ImGui::InputFloat("tolerance", &tolerance, 0, 0, "%.1e"))
     tolerance_ = std::max(0.0, double(tolerance));

@@ -1,7 +1,7 @@
 """ARAP (as-rigid-as-possible) surface deformation on numpy arrays.
 
 The solver is the one ``arap deform`` and the editor use (a CHOLMOD factor of the global step
-per constrained set, Anderson-accelerated local/global iterations, the stopping rule of the
+per constrained set, accelerated (L-BFGS) local/global iterations, the stopping rule of the
 README's Convergence section), with the local step on the CPU or the GPU. Long calls release the
 GIL, so threads solve in parallel, and Ctrl+C stops a solve with KeyboardInterrupt.
 
@@ -85,7 +85,7 @@ def load_scenario(path, mesh_root=""):
     return _arap.load_scenario(_os.fspath(path), _os.fspath(mesh_root))
 
 
-def deform(scenario, *, tolerance=1e-8, max_iterations=None, accel="anderson",
+def deform(scenario, *, tolerance=1e-8, max_iterations=None, accel="lbfgs",
            accel_window=5, backend="auto", device="", mesh_root=""):
     """Deforms a scenario as ``arap deform`` does; returns ``(pose, report)``.
 

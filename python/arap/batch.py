@@ -85,7 +85,7 @@ def _package_parent():
 
 
 def run_batch(scenarios, output_dir, scheduler=None, workers=2, *, tolerance=1e-8,
-              max_iterations=None, accel="anderson", backend="cpu", mesh_root="",
+              max_iterations=None, accel="lbfgs", backend="cpu", mesh_root="",
               extension=".obj"):
     """Deforms every scenario in ``scenarios`` (paths) on a Dask cluster.
 

@@ -284,7 +284,7 @@ SolveSettings toSettings(double tolerance, py::object maxIterations, const std::
     s.maxIterations = static_cast<int>(std::min<long long>(m, app::kMaxIterations));
   }
   auto a = arap::parseAcceleration(accel);
-  if (!a) throw py::value_error("accel must be 'none' or 'anderson'");
+  if (!a) throw py::value_error("accel must be 'none', 'anderson' or 'lbfgs'");
   s.acceleration = *a;
   if (window < 1 || window > 50) throw py::value_error("accel_window must be between 1 and 50");
   s.window = window;
@@ -668,7 +668,7 @@ A scenario file, loaded with arap.load_scenario: its mesh read and its indices c
         "Loads a scenario; see arap.load_scenario.");
 
   m.def("deform", &deform, py::arg("scenario"), py::arg("tolerance") = arap::kDefaultTolerance,
-        py::arg("max_iterations") = py::none(), py::arg("accel") = "anderson",
+        py::arg("max_iterations") = py::none(), py::arg("accel") = "lbfgs",
         py::arg("accel_window") = 5, py::arg("backend") = "auto", py::arg("device") = "",
         "Deforms a loaded scenario; returns (pose, report JSON text). See arap.deform.");
 
@@ -731,7 +731,7 @@ uniform; backend: cpu | gpu | auto (the local step; auto takes the GPU on a real
           },
           py::arg("targets") = py::none(), py::arg("initial") = py::none(),
           py::arg("tolerance") = arap::kDefaultTolerance, py::arg("max_iterations") = py::none(),
-          py::arg("accel") = "anderson", py::arg("accel_window") = 5,
+          py::arg("accel") = "lbfgs", py::arg("accel_window") = 5,
           "Solves for targets (one Transform, dict or translation per handle group); returns the "
           "pose, (n, 3) float64.")
       .def_property_readonly(

@@ -34,7 +34,7 @@ struct SolverSetup {
 struct SolveSettings {
   double tolerance = arap::kDefaultTolerance;  // ≤ 0: never converged, every iteration runs
   int maxIterations = -1;                      // < 0: until converged (app::kMaxIterations)
-  arap::Acceleration acceleration = arap::Acceleration::Anderson;
+  arap::Acceleration acceleration = arap::Acceleration::Lbfgs;
   int window = 5;
 };
 

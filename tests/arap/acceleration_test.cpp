@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <numbers>
 #include <random>
+#include <string>
 #include <utility>
 
 #include <gtest/gtest.h>
@@ -99,6 +100,32 @@ TEST(Anderson, ConvergesToThePlainResultInFarFewerIterations) {
   EXPECT_LT(rmsOverDiagonal(fast.positions, plain.positions), 1e-7);
   EXPECT_LT(fast.stats.size() * 3, plain.stats.size())
       << fast.stats.size() << " accelerated against " << plain.stats.size() << " plain";
+}
+
+// L-BFGS (the global step as its preconditioner, a line search on the energy): the energy
+// never rises, most steps are quasi-Newton ones, and the run ends where plain iterations do,
+// in far fewer iterations.
+TEST(Lbfgs, EnergyNeverRisesAndConvergesToThePlainResult) {
+  const Problem p = tubeBend();
+  for (auto energy : {EnergyType::Spokes, EnergyType::SpokesAndRims}) {
+    const auto model = arap::buildModel(p.mesh, p.scenario.weights, energy);
+    const Solved plain = solve(model, p.scenario.constraints, {.acceleration = Acceleration::None});
+    const Solved fast = solve(model, p.scenario.constraints, {.acceleration = Acceleration::Lbfgs});
+    const std::string what(arap::toString(energy));
+    ASSERT_TRUE(plain.converged) << what;
+    ASSERT_TRUE(fast.converged) << what;
+    int accelerated = 0;
+    for (std::size_t k = 1; k < fast.stats.size(); ++k) {
+      EXPECT_LE(fast.stats[k].energy, fast.stats[k - 1].energy * (1 + 1e-13) + 1e-300)
+          << what << ", iteration " << k + 1;
+      accelerated += fast.stats[k].accelerated;
+    }
+    EXPECT_GT(2 * accelerated, static_cast<int>(fast.stats.size())) << what;
+    EXPECT_LT(rmsOverDiagonal(fast.positions, plain.positions), 1e-7) << what;
+    EXPECT_LT(fast.stats.size() * 3, plain.stats.size())
+        << what << ": " << fast.stats.size() << " L-BFGS against " << plain.stats.size()
+        << " plain";
+  }
 }
 
 // Plain iterations contract slowly, so their steps get small long before the pose is close:
@@ -353,20 +380,23 @@ TEST(Anderson, KeepsThePlainIterationsBasinWithNegativeWeights) {
       const auto negative = std::count_if(model.edgeWeights.begin(), model.edgeWeights.end(),
                                           [](double w) { return w < 0; });
       ASSERT_GT(negative, 0) << name << ": the mesh was meant to have negative weights";
-      const Solved fast = solve(model, scenario.constraints, {});
-      ASSERT_TRUE(fast.converged) << name;
       const Solved plain = solve(model, scenario.constraints,
                                  {.acceleration = Acceleration::None, .tolerance = 0}, 1000);
-      const double fastEnergy = fast.stats.back().energy, plainEnergy = plain.stats.back().energy;
-      EXPECT_LE(fastEnergy, plainEnergy + 1e-6 * std::abs(plainEnergy))
-          << name << ", " << arap::toString(energy) << ": " << fast.stats.size()
-          << " accelerated iterations";
-      // A fixed point: one more plain step barely moves it.
-      auto local = arap::makeCpuLocalStep(model);
-      arap::Deformer check(model, *local, {.acceleration = Acceleration::None});
-      ASSERT_TRUE(check.setConstraints(scenario.constraints).ok());
-      check.setPositions(fast.positions);
-      EXPECT_LT(check.iterate().residual, 1e-8) << name << ", " << arap::toString(energy);
+      const double plainEnergy = plain.stats.back().energy;
+      for (auto acceleration : {Acceleration::Anderson, Acceleration::Lbfgs}) {
+        const Solved fast = solve(model, scenario.constraints, {.acceleration = acceleration});
+        const std::string what = std::string(name) + ", " + std::string(arap::toString(energy)) +
+                                 ", " + std::string(arap::toString(acceleration));
+        ASSERT_TRUE(fast.converged) << what;
+        EXPECT_LE(fast.stats.back().energy, plainEnergy + 1e-6 * std::abs(plainEnergy))
+            << what << ": " << fast.stats.size() << " accelerated iterations";
+        // A fixed point: one more plain step barely moves it.
+        auto local = arap::makeCpuLocalStep(model);
+        arap::Deformer check(model, *local, {.acceleration = Acceleration::None});
+        ASSERT_TRUE(check.setConstraints(scenario.constraints).ok());
+        check.setPositions(fast.positions);
+        EXPECT_LT(check.iterate().residual, 1e-8) << what;
+      }
     }
   }
 }
@@ -381,7 +411,7 @@ TEST_P(SharedReference, ConvergedResultMatchesWithAndWithoutAcceleration) {
   auto reference = arap::readMesh(test::sharedDir() / "reference" / (GetParam() + "_1000.obj"));
   ASSERT_TRUE(reference.ok());
   const auto model = arap::buildModel(p.mesh, p.scenario.weights, p.scenario.energy);
-  for (auto acceleration : {Acceleration::None, Acceleration::Anderson}) {
+  for (auto acceleration : {Acceleration::None, Acceleration::Anderson, Acceleration::Lbfgs}) {
     const Solved s = solve(model, p.scenario.constraints, {.acceleration = acceleration});
     ASSERT_TRUE(s.converged);
     EXPECT_LT(rmsOverDiagonal(s.positions, reference->positions), 1e-6)

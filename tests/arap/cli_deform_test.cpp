@@ -46,7 +46,7 @@ TEST(CliDeform, WritesMeshAndReport) {
   EXPECT_EQ(report["backend"], "cpu");
   // Without --iterations the run goes on until converged (the scenario's 5 do not stop it).
   EXPECT_EQ(report["converged"], true);
-  EXPECT_EQ(report["accel"], "anderson");
+  EXPECT_EQ(report["accel"], "lbfgs");
   ASSERT_GT(report["iterations"].size(), 5u);
   int accelerated = 0;
   double previous = 1e300;
@@ -188,8 +188,8 @@ TEST(CliBench, ReportsFiguresAndKeepsToItsLimits) {
                           "accelerated_iteration_ms", "converge"})
     EXPECT_TRUE(mesh.contains(key)) << key;
   EXPECT_LE(mesh["converge"]["none"]["iterations"].get<int>(), 4);
-  EXPECT_LE(mesh["converge"]["anderson"]["iterations"].get<int>(), 3);
-  EXPECT_EQ(mesh["converge"]["anderson"]["converged"], false);  // 3 iterations are too few
+  EXPECT_LE(mesh["converge"]["accelerated"]["iterations"].get<int>(), 3);
+  EXPECT_EQ(mesh["converge"]["accelerated"]["converged"], false);  // 3 iterations are too few
   EXPECT_EQ(test::runCli("bench --accel-limit 0").status, 2);
 }
 

@@ -171,7 +171,7 @@ TEST_F(GpuFallback, GpuRunsAreFinishedInDoubleAndMatchTheCpu) {
                    " --backend gpu --iterations 2 --factorizations 1 -o " + q(dir / "bench.json"));
   ASSERT_EQ(bench.status, 0) << bench.err;
   auto figures = nlohmann::json::parse(test::readText(dir / "bench.json"));
-  EXPECT_EQ(figures[0]["converge"]["anderson"]["converged"], true);
+  EXPECT_EQ(figures[0]["converge"]["accelerated"]["converged"], true);
   EXPECT_EQ(figures[0]["converge"]["none"]["converged"], true);
 }
 

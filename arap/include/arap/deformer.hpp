@@ -17,17 +17,20 @@ namespace arap {
 
 namespace detail {
 class Anderson;
-}
+class Lbfgs;
+}  // namespace detail
 
 /// none: plain local/global iterations. anderson: Anderson acceleration of the local/global
-/// map (Peng et al. 2018), taken only when it does not raise the energy.
-enum class Acceleration { None, Anderson };
+/// map (Peng et al. 2018), taken only when it does not raise the energy. lbfgs: L-BFGS on the
+/// energy with the global step as its preconditioner and a line search (Liu et al. 2017);
+/// sr_arap, which minimises no single energy, takes Anderson's steps instead.
+enum class Acceleration { None, Anderson, Lbfgs };
 std::optional<Acceleration> parseAcceleration(std::string_view name);
 std::string_view toString(Acceleration acceleration);
 
 struct DeformerOptions {
-  Acceleration acceleration = Acceleration::Anderson;
-  int window = 5;                        // Anderson's history length m
+  Acceleration acceleration = Acceleration::Lbfgs;
+  int window = 5;                        // Anderson's or L-BFGS's history length m
   double tolerance = kDefaultTolerance;  // see convergence.hpp; ≤ 0: never converged
 };
 
@@ -111,6 +114,8 @@ class Deformer {
   FreeVectors b_, image_, extrapolated_;  // scratch: b_f − L_fc x_c, G(x), Anderson's iterate
   FreeVectors step_, proposal_;           // scratch: G(x) − x and Anderson's iterate − x
   std::unique_ptr<detail::Anderson> anderson_;
+  std::unique_ptr<detail::Lbfgs> lbfgs_;
+  FreeVectors ax_, p_, ap_, direction_;  // L-BFGS: L_ff x, x − G(x), L_ff (x − G(x)), −H∇E
   // sr_arap's residual test of an accelerated iterate, made at the next iteration.
   bool checkPending_ = false;
   double pendingResidual_ = 0;

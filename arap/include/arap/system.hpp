@@ -122,6 +122,8 @@ class System {
   /// aᵀ L_ff b summed over the three coordinates (a, b: n_f by 3), in one pass over L_ff's
   /// lower triangle. The deformer uses it for the slope of the energy along a proposed step.
   double form(const FreeVectors& a, const FreeVectors& b) const;
+  /// out = L_ff a, from the stored lower triangle (the L-BFGS direction's products).
+  void multiply(const FreeVectors& a, FreeVectors& out) const;
 
   /// Convenience for one-off solves: `positions` (#V by 3) holds the targets in its
   /// constrained rows; overwrites its free rows with the solution for the local step's b.

@@ -8,6 +8,7 @@
 
 #include "anderson.hpp"
 #include "arap/trace.hpp"
+#include "lbfgs.hpp"
 
 namespace arap {
 
@@ -31,16 +32,30 @@ constexpr int kPlainIterations = 10;
 constexpr double kSettledFraction = 1e-2;
 constexpr double kSettledResidual = 1e-4;
 
+// L-BFGS's line search tries the full step and half of it. Measured on igea (bend rule,
+// cotan_clamped, window 10): the full step alone converged in 1059 iterations, 545 of them
+// accelerated; with the half step too, in 699, 689 accelerated.
+constexpr int kLineSearchTrials = 2;
+
 }  // namespace
 
 std::optional<Acceleration> parseAcceleration(std::string_view name) {
   if (name == "none") return Acceleration::None;
   if (name == "anderson") return Acceleration::Anderson;
+  if (name == "lbfgs") return Acceleration::Lbfgs;
   return std::nullopt;
 }
 
 std::string_view toString(Acceleration acceleration) {
-  return acceleration == Acceleration::None ? "none" : "anderson";
+  switch (acceleration) {
+    case Acceleration::None:
+      return "none";
+    case Acceleration::Anderson:
+      return "anderson";
+    case Acceleration::Lbfgs:
+      return "lbfgs";
+  }
+  return "none";
 }
 
 Deformer::Deformer(const ArapModel& model, LocalStep& local, DeformerOptions options)
@@ -49,6 +64,7 @@ Deformer::Deformer(const ArapModel& model, LocalStep& local, DeformerOptions opt
       options_(options),
       positions_(model.rest.positions),
       anderson_(std::make_unique<detail::Anderson>(options.window)),
+      lbfgs_(std::make_unique<detail::Lbfgs>(options.window)),
       monitor_(options.tolerance) {
   const double d = boundingBoxDiagonal(model.rest.positions);
   diagonal_ = d > 0 ? d : 1.0;
@@ -58,8 +74,10 @@ Deformer::Deformer(const ArapModel& model, LocalStep& local, DeformerOptions opt
 Deformer::~Deformer() = default;
 
 void Deformer::setOptions(const DeformerOptions& options) {
-  if (options.window != options_.window)
+  if (options.window != options_.window) {
     anderson_ = std::make_unique<detail::Anderson>(options.window);
+    lbfgs_ = std::make_unique<detail::Lbfgs>(options.window);
+  }
   options_ = options;
   monitor_.setTolerance(options.tolerance);
   changed();
@@ -91,6 +109,7 @@ void Deformer::changed() {
   checkPending_ = false;
   sinceChange_ = 0;
   anderson_->reset();
+  lbfgs_->reset();
   monitor_.reset();
 }
 
@@ -192,7 +211,37 @@ IterationStats Deformer::iterate() {
   previousImage_ = image_;
 
   bool accepted = false;
-  if (options_.acceleration == Acceleration::Anderson) {
+  const bool lbfgs = options_.acceleration == Acceleration::Lbfgs && !guardByResidual;
+  if (lbfgs) {
+    // A quasi-Newton step with a backtracking line search (lbfgs.hpp): taken when the energy
+    // falls enough (Armijo, c₁ = 1e-4) at the full step or at half of it, otherwise the plain
+    // step is. The history is kept either way: on igea (bend rule) resetting it at each refusal
+    // left most directions refused for the first 500 iterations.
+    auto phase = Clock::now();
+    system_->multiply(free_, ax_);
+    p_.noalias() = free_ - image_;
+    ap_.noalias() = ax_ - b_;
+    lbfgs_->record(free_, ax_, p_, ap_);
+    if (!settling && lbfgs_->pairs() > 0) {
+      lbfgs_->direction(p_, direction_);
+      // ∇E is a positive multiple of L_ff p (4 for spokes, see the uphill test below).
+      const double slope = 4.0 * (ap_.array() * direction_.array()).sum();
+      stats.uphill = !(slope < 0);
+      stats.accelMs = msSince(phase);
+      double t = 1;
+      for (int trial = 0; trial < kLineSearchTrials && !stats.uphill && !accepted; ++trial) {
+        extrapolated_.noalias() = free_ + t * direction_;
+        scatter(extrapolated_);
+        fitValid_ = false;
+        ensureFit(stats.localMs);
+        accepted = energy_ <= energyBefore + 1e-4 * t * slope;
+        t *= 0.5;
+      }
+      if (accepted) free_.swap(extrapolated_);
+    } else {
+      stats.accelMs = msSince(phase);
+    }
+  } else if (options_.acceleration != Acceleration::None) {
     auto phase = Clock::now();
     bool have = false;
     {

@@ -73,6 +73,27 @@ double System::form(const FreeVectors& a, const FreeVectors& b) const {
   return sum;
 }
 
+void System::multiply(const FreeVectors& a, FreeVectors& out) const {
+  assert(static_cast<std::size_t>(a.rows()) == freeCount());
+  const std::size_t n = freeCount();
+  out.setZero(a.rows(), 3);
+  const double* pa = a.data();
+  double* po = out.data();
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto begin = static_cast<std::size_t>(lowerStart_[k]);
+    const auto end = static_cast<std::size_t>(lowerStart_[k + 1]);
+    for (std::size_t c = 0; c < 3; ++c) po[k + c * n] += lowerValues_[begin] * pa[k + c * n];
+    for (std::size_t e = begin + 1; e < end; ++e) {
+      const auto r = static_cast<std::size_t>(lowerRows_[e]);
+      const double w = lowerValues_[e];
+      for (std::size_t c = 0; c < 3; ++c) {
+        po[r + c * n] += w * pa[k + c * n];
+        po[k + c * n] += w * pa[r + c * n];
+      }
+    }
+  }
+}
+
 void System::constrainedTerm(const Positions& positions, FreeVectors& out) const {
   out.setZero(static_cast<Eigen::Index>(freeCount()), 3);
   // L_fc has −w_ij at (free i, constrained j).
