@@ -32,6 +32,15 @@ constexpr int kPlainIterations = 10;
 constexpr double kSettledFraction = 1e-2;
 constexpr double kSettledResidual = 1e-4;
 
+// L-BFGS takes bolder steps than Anderson and waits longer: until the residual is a thousandth
+// of the first one's (or 1e-4 of the diagonal). On igea with cotan weights, waiting for a
+// hundredth as Anderson does, it converged in 532 iterations to the fixed point of E = −3.7951e-4
+// that plain iterations leave behind (−3.8119e-4 after 1000 of them); waiting for a thousandth,
+// in 783 to E = −3.8466e-4. On igea with cotan_clamped it then converges to the fixed point
+// Anderson's runs reach (E = 1.3428519e-4, 716 iterations) rather than to another one. Small
+// meshes pay a few plain iterations more (indorelax 130 → 170, bar1 37 → 44).
+constexpr double kLbfgsSettledFraction = 1e-3;
+
 // L-BFGS's line search tries the full step and half of it. Measured on igea (bend rule,
 // cotan_clamped, window 10): the full step alone converged in 1059 iterations, 545 of them
 // accelerated; with the half step too, in 699, 689 accelerated.
@@ -180,15 +189,17 @@ IterationStats Deformer::iterate() {
   // Plain steps only while the pose settles after a change (see kPlainIterations).
   if (sinceChange_ == 0) firstResidual_ = stats.residual;
   ++sinceChange_;
+  // sr_arap's local step reads the neighbours' previous rotations, so it minimises no single
+  // energy and the energy tests below would not be a fair judge: there L-BFGS gives way to
+  // Anderson, and an accelerated iterate is kept when its residual ‖G(x) − x‖ is no larger
+  // than that of the iterate before it, and otherwise replaced by that iterate's plain image.
+  const bool guardByResidual = model_.energyType == EnergyType::SrArap;
+  const bool lbfgs = options_.acceleration == Acceleration::Lbfgs && !guardByResidual;
+  const double settledFraction = lbfgs ? kLbfgsSettledFraction : kSettledFraction;
   const bool settling =
       sinceChange_ < kPlainIterations ||
-      stats.residual > std::max(kSettledFraction * firstResidual_, kSettledResidual);
+      stats.residual > std::max(settledFraction * firstResidual_, kSettledResidual);
 
-  // sr_arap's local step reads the neighbours' previous rotations, so it minimises no single
-  // energy and the energy test below would not be a fair judge: there an accelerated iterate is
-  // kept when its residual ‖G(x) − x‖ is no larger than that of the iterate before it, and
-  // otherwise replaced by that iterate's plain image.
-  const bool guardByResidual = model_.energyType == EnergyType::SrArap;
   if (guardByResidual && checkPending_) {
     checkPending_ = false;
     if (stats.residual > pendingResidual_) {
@@ -211,7 +222,6 @@ IterationStats Deformer::iterate() {
   previousImage_ = image_;
 
   bool accepted = false;
-  const bool lbfgs = options_.acceleration == Acceleration::Lbfgs && !guardByResidual;
   if (lbfgs) {
     // A quasi-Newton step with a backtracking line search (lbfgs.hpp): taken when the energy
     // falls enough (Armijo, c₁ = 1e-4) at the full step or at half of it, otherwise the plain
