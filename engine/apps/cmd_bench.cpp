@@ -334,11 +334,13 @@ void registerBench(CLI::App& app, CommandRunner& runner) {
                   "most plain iterations of the run to convergence without acceleration")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--accel-limit", args->accelLimit,
-                  "most iterations of the accelerated run to convergence (igea needs ~5600)")
+                  "most iterations of the accelerated run to convergence (igea: about 720 with "
+                  "lbfgs, 5,400 with anderson)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--accel", args->accel, "the accelerated runs' acceleration: anderson or lbfgs")
       ->check(CLI::IsMember({"anderson", "lbfgs"}));
-  cmd->add_option("--accel-window", args->window, "Anderson's history length")
+  cmd->add_option("--accel-window", args->window,
+                  "the acceleration's history length m (Anderson's or L-BFGS's)")
       ->check(CLI::Range(1, 50));
   cmd->add_option("--weights", args->weights, "cotan, cotan_clamped or uniform");
   cmd->add_option("--energy", args->energy, "spokes, spokes_and_rims, sr_arap or elements");

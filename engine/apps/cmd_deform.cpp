@@ -106,7 +106,8 @@ void registerDeform(CLI::App& app, CommandRunner& runner) {
                   "converged when the estimated RMS distance to the solution is under this "
                   "fraction of the bounding-box diagonal (default 1e-8; 0: run every iteration)");
   cmd->add_option("--accel", args->accel, "acceleration: lbfgs (default), anderson or none");
-  cmd->add_option("--accel-window", args->accelWindow, "Anderson's history length (default 5)")
+  cmd->add_option("--accel-window", args->accelWindow,
+                  "the acceleration's history length m, Anderson's or L-BFGS's (default 5)")
       ->check(CLI::Range(1, 50));
   cmd->add_option("--backend", args->backend, kBackendHelp);
   cmd->add_option("--device", args->device, "Vulkan device name (substring)");

@@ -217,6 +217,35 @@ TEST(System, EverySolverGivesTheSameResult) {
   }
 }
 
+// multiply() reads L_ff from the rows it lays out of both triangles, on the pool, form() from
+// the lower triangle alone: bᵀ (L_ff a) must equal form(b, a) and form(a, b), and L_ff times a
+// solve of b must give b back. The 50k-vertex tube spans many row chunks.
+TEST(System, MultiplyAgreesWithTheFormAndUndoesTheSolve) {
+  for (int rings : {8, 420}) {
+    const auto tube = arap::makeTube(rings, rings == 8 ? 6 : 120);
+    const auto bend = arap::makeBendScenario(tube);
+    const auto model = arap::buildModel(tube, WeightType::Cotan, EnergyType::Spokes);
+    auto system = arap::System::build(model, bend.constraints.constrainedMask(tube.vertexCount()));
+    ASSERT_TRUE(system.ok());
+    const auto n = static_cast<Eigen::Index>((*system)->freeCount());
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> uniform(-1, 1);
+    arap::FreeVectors a(n, 3), b(n, 3), la, x, lx;
+    for (Eigen::Index k = 0; k < a.size(); ++k) {
+      a.data()[k] = uniform(rng);
+      b.data()[k] = uniform(rng);
+    }
+    (*system)->multiply(a, la);
+    const double dot = (b.array() * la.array()).sum();
+    const double scale = b.norm() * la.norm();
+    EXPECT_NEAR(dot, (*system)->form(b, a), 1e-12 * scale) << rings;
+    EXPECT_NEAR(dot, (*system)->form(a, b), 1e-12 * scale) << rings;
+    (*system)->solve(b, x);
+    (*system)->multiply(x, lx);
+    EXPECT_LT((lx - b).norm(), 1e-8 * b.norm()) << rings;
+  }
+}
+
 // From 40k free vertices a CHOLMOD solve runs in two lanes (x and y on the caller, z on a
 // worker, each with its own workspaces): it must give what one lane and Eigen give.
 TEST(System, TwoLaneSolveOfALargeSystemMatchesEigen) {

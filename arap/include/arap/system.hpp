@@ -122,7 +122,9 @@ class System {
   /// aᵀ L_ff b summed over the three coordinates (a, b: n_f by 3), in one pass over L_ff's
   /// lower triangle. The deformer uses it for the slope of the energy along a proposed step.
   double form(const FreeVectors& a, const FreeVectors& b) const;
-  /// out = L_ff a, from the stored lower triangle (the L-BFGS direction's products).
+  /// out = L_ff a (the L-BFGS direction's products), row by row on the local step's pool, from
+  /// both triangles of L_ff, which the first call lays out (about 1.8× the lower triangle's
+  /// memory).
   void multiply(const FreeVectors& a, FreeVectors& out) const;
 
   /// Convenience for one-off solves: `positions` (#V by 3) holds the targets in its
@@ -177,6 +179,10 @@ class System {
  private:
   mutable std::once_flag factorPatternOnce_;
   mutable SparsityImage factorPattern_;
+  // L_ff in compressed rows, both triangles, for multiply().
+  mutable std::once_flag rowsOnce_;
+  mutable std::vector<std::int32_t> rowStart_, rowColumns_;
+  mutable std::vector<double> rowValues_;
 };
 
 }  // namespace arap

@@ -228,12 +228,15 @@ IterationStats Deformer::iterate() {
     // step is. The history is kept either way: on igea (bend rule) resetting it at each refusal
     // left most directions refused for the first 500 iterations.
     auto phase = Clock::now();
-    system_->multiply(free_, ax_);
-    p_.noalias() = free_ - image_;
-    ap_.noalias() = ax_ - b_;
-    lbfgs_->record(free_, ax_, p_, ap_);
+    {
+      trace::Scope accelerating("acceleration", "solve");
+      system_->multiply(free_, ax_);
+      p_.noalias() = free_ - image_;
+      ap_.noalias() = ax_ - b_;
+      lbfgs_->record(free_, ax_, p_, ap_);
+      if (!settling && lbfgs_->pairs() > 0) lbfgs_->direction(p_, direction_);
+    }
     if (!settling && lbfgs_->pairs() > 0) {
-      lbfgs_->direction(p_, direction_);
       // ∇E is a positive multiple of L_ff p (4 for spokes, see the uphill test below).
       const double slope = 4.0 * (ap_.array() * direction_.array()).sum();
       stats.uphill = !(slope < 0);

@@ -35,12 +35,14 @@ class Lbfgs {
   struct Pair {
     FreeVectors s, u, as, au;  // x_{k+1} − x_k, p_{k+1} − p_k, and their products with L_ff
     double sigma = 0;          // sᵀ L_ff u: (4×) the curvature sᵀy
+    double uu = 0;             // uᵀ L_ff u: the initial scale's denominator
   };
   int window_;
   int count_ = 0;
   int next_ = 0;  // the ring slot the next pair goes to
   bool havePrevious_ = false;
   std::vector<Pair> ring_;
+  Pair candidate_;               // the newest pair until its curvature is checked
   FreeVectors x_, ax_, p_, ap_;  // the last recorded iterate
 };
 

@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "arap/trace.hpp"
 #include "factors.hpp"
+#include "parallel.hpp"
 #include "stopwatch.hpp"
 #include "thread_settings.hpp"
 
@@ -76,22 +78,56 @@ double System::form(const FreeVectors& a, const FreeVectors& b) const {
 void System::multiply(const FreeVectors& a, FreeVectors& out) const {
   assert(static_cast<std::size_t>(a.rows()) == freeCount());
   const std::size_t n = freeCount();
-  out.setZero(a.rows(), 3);
-  const double* pa = a.data();
-  double* po = out.data();
-  for (std::size_t k = 0; k < n; ++k) {
-    const auto begin = static_cast<std::size_t>(lowerStart_[k]);
-    const auto end = static_cast<std::size_t>(lowerStart_[k + 1]);
-    for (std::size_t c = 0; c < 3; ++c) po[k + c * n] += lowerValues_[begin] * pa[k + c * n];
-    for (std::size_t e = begin + 1; e < end; ++e) {
-      const auto r = static_cast<std::size_t>(lowerRows_[e]);
-      const double w = lowerValues_[e];
-      for (std::size_t c = 0; c < 3; ++c) {
-        po[r + c * n] += w * pa[k + c * n];
-        po[k + c * n] += w * pa[r + c * n];
+  std::call_once(rowsOnce_, [&] {
+    // Row k holds column k of the lower triangle and row k of it (the transpose's column).
+    rowStart_.assign(n + 1, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto begin = static_cast<std::size_t>(lowerStart_[k]);
+      const auto end = static_cast<std::size_t>(lowerStart_[k + 1]);
+      rowStart_[k + 1] += static_cast<std::int32_t>(end - begin);
+      for (std::size_t e = begin + 1; e < end; ++e)
+        ++rowStart_[static_cast<std::size_t>(lowerRows_[e]) + 1];
+    }
+    for (std::size_t k = 0; k < n; ++k) rowStart_[k + 1] += rowStart_[k];
+    rowColumns_.resize(static_cast<std::size_t>(rowStart_[n]));
+    rowValues_.resize(rowColumns_.size());
+    std::vector<std::int32_t> fill(rowStart_.begin(), rowStart_.end() - 1);
+    auto put = [&](std::size_t row, std::int32_t column, double value) {
+      const auto at = static_cast<std::size_t>(fill[row]++);
+      rowColumns_[at] = column;
+      rowValues_[at] = value;
+    };
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto begin = static_cast<std::size_t>(lowerStart_[k]);
+      const auto end = static_cast<std::size_t>(lowerStart_[k + 1]);
+      for (std::size_t e = begin; e < end; ++e) {
+        put(k, lowerRows_[e], lowerValues_[e]);
+        if (e != begin)
+          put(static_cast<std::size_t>(lowerRows_[e]), static_cast<std::int32_t>(k),
+              lowerValues_[e]);
       }
     }
-  }
+  });
+  out.resize(a.rows(), 3);
+  const double* pa = a.data();
+  double* po = out.data();
+  detail::ThreadPool::shared().forChunks(
+      static_cast<std::int64_t>(n), 4096, [&](std::int64_t first, std::int64_t last, unsigned) {
+        for (auto k = static_cast<std::size_t>(first); k < static_cast<std::size_t>(last); ++k) {
+          double x = 0, y = 0, z = 0;
+          const auto end = static_cast<std::size_t>(rowStart_[k + 1]);
+          for (auto e = static_cast<std::size_t>(rowStart_[k]); e < end; ++e) {
+            const auto c = static_cast<std::size_t>(rowColumns_[e]);
+            const double w = rowValues_[e];
+            x += w * pa[c];
+            y += w * pa[c + n];
+            z += w * pa[c + 2 * n];
+          }
+          po[k] = x;
+          po[k + n] = y;
+          po[k + 2 * n] = z;
+        }
+      });
 }
 
 void System::constrainedTerm(const Positions& positions, FreeVectors& out) const {
