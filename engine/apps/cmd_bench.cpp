@@ -224,10 +224,12 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
                    {"none", timeToEnergy(plain, factorizeMs, goal)},
                    {"accelerated", timeToEnergy(accelerated, factorizeMs, goal)}};
   }
-  const bool useMultires = arap::multiresRefusal(model).empty() &&
-                           (multires == arap::MultiresMode::On ||
-                            (multires == arap::MultiresMode::Auto &&
-                             model.rest.vertexCount() >= arap::kMultiresAutoVertices));
+  const bool useMultires =
+      arap::multiresRefusal(model).empty() &&
+      (multires == arap::MultiresMode::On ||
+       (multires == arap::MultiresMode::Auto &&
+        arap::multiresAutoDeclines(model.rest.vertexCount(), *arap::parseAcceleration(args.accel))
+            .empty()));
   nlohmann::json multiresFigures = nullptr;
   if (useMultires)
     multiresFigures =
@@ -344,8 +346,9 @@ void registerBench(CLI::App& app, CommandRunner& runner) {
       ->check(CLI::Range(1, 50));
   cmd->add_option("--weights", args->weights, "cotan, cotan_clamped or uniform");
   cmd->add_option("--energy", args->energy, "spokes, spokes_and_rims, sr_arap or elements");
-  cmd->add_option("--multires", args->multires,
-                  "also time a multiresolution run: auto (from 30k vertices), on or off");
+  cmd->add_option(
+      "--multires", args->multires,
+      "also time a multiresolution run: auto (from 30k vertices, not with lbfgs), on or off");
   cmd->add_option("--threads", args->threads,
                   "the solver's thread budget: partitions of the factorization (0: all cores)");
   cmd->add_option("-o,--output", args->output, "also write the JSON here");

@@ -115,8 +115,9 @@ void registerDeform(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("-o,--output", args->output,
                   "deformed mesh (.obj, .ply; a volume also .mesh, .node/.ele or .msh)");
   cmd->add_option("--report", args->report, "JSON report: timings and energy per iteration");
-  cmd->add_option("--multires", args->multires,
-                  "start from coarser meshes' solution: auto (from 30k vertices), on or off");
+  cmd->add_option(
+      "--multires", args->multires,
+      "start from coarser meshes' solution: auto (from 30k vertices, not with lbfgs), on or off");
   cmd->add_option("--threads", args->threads,
                   "the solver's thread budget: partitions of the factorization (0: all cores)");
   addTraceOption(cmd, args->trace);

@@ -68,10 +68,11 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   const std::size_t n = model.rest.vertexCount();
   const double fineSetupMs = result.factorizeMs;
   const std::string refusal = arap::multiresRefusal(model);
-  const bool wantMultires =
-      options.iterations != 0 && refusal.empty() &&
-      (options.multires == arap::MultiresMode::On ||
-       (options.multires == arap::MultiresMode::Auto && n >= arap::kMultiresAutoVertices));
+  const std::string declined = options.multires == arap::MultiresMode::Auto
+                                   ? arap::multiresAutoDeclines(n, options.acceleration)
+                                   : std::string();
+  const bool wantMultires = options.iterations != 0 && refusal.empty() &&
+                            options.multires != arap::MultiresMode::Off && declined.empty();
   std::optional<arap::Positions> start;
   if (wantMultires) {
     const auto setup = std::chrono::steady_clock::now();
@@ -97,8 +98,7 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
                                 ? std::string(arap::toString(options.multires)) + ": " + refusal
                             : options.iterations == 0
                                 ? std::string(arap::toString(options.multires)) + ": no iterations"
-                                : "auto: " + std::to_string(n) + " vertices, below " +
-                                      std::to_string(arap::kMultiresAutoVertices);
+                                : declined;
   }
 
   // The same solving session as the editor's, so that both stop by the same rule.
@@ -159,8 +159,10 @@ arap::Result<DeformResult> deformScenario(const DeformOptions& options) {
   if (!choice->reason.empty() && options.backend == Backend::Auto)
     result.notes.push_back("backend: using the CPU local step (" + choice->reason + ")");
   if (!result.polish.empty()) result.notes.push_back("backend: " + result.polish);
-  // Only when the hierarchy was asked for or used: below auto's size there is nothing to say.
-  if (options.multires == arap::MultiresMode::On || !result.multires.empty())
+  // Only when the hierarchy was asked for, used, or declined by auto for a mesh of its size:
+  // below auto's size there is nothing to say.
+  if (options.multires == arap::MultiresMode::On || !result.multires.empty() ||
+      (options.multires == arap::MultiresMode::Auto && n >= arap::kMultiresAutoVertices))
     result.notes.push_back("multires: " + result.multiresReason);
   if (!result.fallback.empty()) result.notes.push_back("backend: " + result.fallback);
   // The reported energy is always computed in double on the CPU, whatever the backend.

@@ -28,7 +28,7 @@ struct DeformOptions {
   std::string deviceName;
   bool progress = true;  // a line on stderr per iteration once the run passes one second
   // Start the fine solve from the coarse levels' pose (arap/multires.hpp): auto from
-  // arap::kMultiresAutoVertices vertices.
+  // arap::kMultiresAutoVertices vertices, except with L-BFGS (arap::multiresAutoDeclines).
   arap::MultiresMode multires = arap::MultiresMode::Auto;
   arap::SolverOptions solver;  // the factorization's thread budget (0: the machine's cores)
 };

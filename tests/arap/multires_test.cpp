@@ -276,4 +276,17 @@ TEST(Multires, DeformReportsLevelsAndMatchesTheRunWithout) {
   EXPECT_NE(bad.err.find("--multires must be auto, on or off"), std::string::npos) << bad.err;
 }
 
+// auto's decision: by size, and never with L-BFGS, which converges from the rest pose sooner
+// and to the fixed point plain iterations head for.
+TEST(Multires, AutoDecidesBySizeAndAcceleration) {
+  using arap::Acceleration;
+  const std::size_t large = arap::kMultiresAutoVertices;
+  EXPECT_TRUE(arap::multiresAutoDeclines(large, Acceleration::Anderson).empty());
+  EXPECT_TRUE(arap::multiresAutoDeclines(large, Acceleration::None).empty());
+  const std::string lbfgs = arap::multiresAutoDeclines(large, Acceleration::Lbfgs);
+  EXPECT_NE(lbfgs.find("auto: off with lbfgs"), std::string::npos) << lbfgs;
+  const std::string small = arap::multiresAutoDeclines(large - 1, Acceleration::Anderson);
+  EXPECT_NE(small.find("below " + std::to_string(large)), std::string::npos) << small;
+}
+
 }  // namespace

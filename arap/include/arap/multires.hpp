@@ -27,8 +27,9 @@
 
 namespace arap {
 
-/// `--multires`: auto uses the hierarchy from kMultiresAutoVertices vertices, on always (if the
-/// mesh is large enough to have a coarser level), off never.
+/// `--multires`: auto uses the hierarchy from kMultiresAutoVertices vertices unless the
+/// acceleration is L-BFGS (see multiresAutoDeclines), on always (if the mesh is large enough to
+/// have a coarser level), off never.
 enum class MultiresMode { Auto, On, Off };
 std::optional<MultiresMode> parseMultiresMode(std::string_view name);
 std::string_view toString(MultiresMode mode);
@@ -37,6 +38,13 @@ std::string_view toString(MultiresMode mode);
 /// 12k vertices: 122 iterations, 1.1 s) and the coarse levels save little; at 134k they take
 /// thousands of iterations (see the README's multiresolution figures).
 inline constexpr std::size_t kMultiresAutoVertices = 30000;
+
+/// Why auto does not start a solve of `vertices` vertices with this acceleration from the
+/// hierarchy (empty when it does), in the words of the report's reason: below the threshold,
+/// or with L-BFGS, which converges from the rest pose sooner and to the fixed point plain
+/// iterations head for (igea, bend rule: 760 iterations / 20.3 s from rest, 25.0 s in all from
+/// the coarse levels, whose start led to a lower fixed point 4.6e-2 of the diagonal away).
+std::string multiresAutoDeclines(std::size_t vertices, Acceleration acceleration);
 
 /// Why the hierarchy cannot serve this model (empty when it can): its simplifier and
 /// prolongation know triangle surfaces with one rotation per vertex in 3D, not tetrahedral

@@ -116,6 +116,16 @@ std::string_view toString(MultiresMode mode) {
   return "?";
 }
 
+std::string multiresAutoDeclines(std::size_t vertices, Acceleration acceleration) {
+  if (vertices < kMultiresAutoVertices)
+    return "auto: " + std::to_string(vertices) + " vertices, below " +
+           std::to_string(kMultiresAutoVertices);
+  if (acceleration == Acceleration::Lbfgs)
+    return "auto: off with lbfgs (from the rest pose it converges sooner, to the fixed point "
+           "plain iterations head for)";
+  return {};
+}
+
 std::string multiresRefusal(const ArapModel& model) {
   if (model.rest.isVolume()) return "not for tetrahedral meshes";
   if (model.energyType == EnergyType::Elements) return "not for the elements energy";
