@@ -43,6 +43,12 @@ double msSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
+// The accelerated runs' options: --accel (checked against the names parseAcceleration knows)
+// and --accel-window.
+arap::DeformerOptions acceleratedOptions(const BenchArgs& args) {
+  return {.acceleration = *arap::parseAcceleration(args.accel), .window = args.window};
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -119,18 +125,14 @@ nlohmann::json multiresRun(const arap::ArapModel& model, arap::LocalStep& step,
                            const BenchArgs& args, const ConvergeRun& accelerated) {
   const auto start = std::chrono::steady_clock::now();
   const auto hierarchy = arap::Hierarchy::build(model);
-  arap::MultiresStart coarse(
-      hierarchy, constraints,
-      {.deformer = {.acceleration = *arap::parseAcceleration(args.accel), .window = args.window}});
+  arap::MultiresStart coarse(hierarchy, constraints, {.deformer = acceleratedOptions(args)});
   const double setupMs = msSince(start);
   std::vector<arap::MultiresLevelStats> levels;
   const auto solving = std::chrono::steady_clock::now();
   const arap::Positions pose = coarse.solve(&levels);
   const double coarseMs = msSince(solving);
   const ConvergeRun fine =
-      converge(model, step, system, constraints,
-               {.acceleration = *arap::parseAcceleration(args.accel), .window = args.window},
-               args.accelLimit, &pose);
+      converge(model, step, system, constraints, acceleratedOptions(args), args.accelLimit, &pose);
   nlohmann::json out = describe(fine, factorizeMs + setupMs + coarseMs);
   nlohmann::json list = nlohmann::json::array();
   for (const auto& l : levels)
@@ -211,10 +213,8 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
   // To convergence, without and with acceleration, under the default stopping rule.
   const ConvergeRun plain = converge(model, *choice->step, system, bend.constraints,
                                      {.acceleration = arap::Acceleration::None}, args.plainLimit);
-  const ConvergeRun accelerated =
-      converge(model, *choice->step, system, bend.constraints,
-               {.acceleration = *arap::parseAcceleration(args.accel), .window = args.window},
-               args.accelLimit);
+  const ConvergeRun accelerated = converge(model, *choice->step, system, bend.constraints,
+                                           acceleratedOptions(args), args.accelLimit);
   std::vector<double> accelIteration;
   for (const auto& it : accelerated.iterations) accelIteration.push_back(it.ms);
   nlohmann::json toPlain1000 = nullptr;
@@ -228,7 +228,7 @@ arap::Result<nlohmann::json> benchOne(const std::string& name, arap::Mesh mesh,
       arap::multiresRefusal(model).empty() &&
       (multires == arap::MultiresMode::On ||
        (multires == arap::MultiresMode::Auto &&
-        arap::multiresAutoDeclines(model.rest.vertexCount(), *arap::parseAcceleration(args.accel))
+        arap::multiresAutoDeclines(model.rest.vertexCount(), acceleratedOptions(args).acceleration)
             .empty()));
   nlohmann::json multiresFigures = nullptr;
   if (useMultires)

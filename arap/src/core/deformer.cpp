@@ -227,20 +227,22 @@ IterationStats Deformer::iterate() {
     // falls enough (Armijo, c₁ = 1e-4) at the full step or at half of it, otherwise the plain
     // step is. The history is kept either way: on igea (bend rule) resetting it at each refusal
     // left most directions refused for the first 500 iterations.
-    auto phase = Clock::now();
+    const auto phase = Clock::now();
+    bool step = false;
     {
       trace::Scope accelerating("acceleration", "solve");
       system_->multiply(free_, ax_);
       p_.noalias() = free_ - image_;
       ap_.noalias() = ax_ - b_;
       lbfgs_->record(free_, ax_, p_, ap_);
-      if (!settling && lbfgs_->pairs() > 0) lbfgs_->direction(p_, direction_);
+      step = !settling && lbfgs_->pairs() > 0;
+      if (step) lbfgs_->direction(p_, direction_);
     }
-    if (!settling && lbfgs_->pairs() > 0) {
+    stats.accelMs = msSince(phase);
+    if (step) {
       // ∇E is a positive multiple of L_ff p (4 for spokes, see the uphill test below).
       const double slope = 4.0 * (ap_.array() * direction_.array()).sum();
       stats.uphill = !(slope < 0);
-      stats.accelMs = msSince(phase);
       double t = 1;
       for (int trial = 0; trial < kLineSearchTrials && !stats.uphill && !accepted; ++trial) {
         extrapolated_.noalias() = free_ + t * direction_;
@@ -251,8 +253,6 @@ IterationStats Deformer::iterate() {
         t *= 0.5;
       }
       if (accepted) free_.swap(extrapolated_);
-    } else {
-      stats.accelMs = msSince(phase);
     }
   } else if (options_.acceleration != Acceleration::None) {
     auto phase = Clock::now();
