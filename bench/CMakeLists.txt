@@ -6,6 +6,9 @@ foreach(part gpu render)
   endif()
 endforeach()
 
+# drag_follow: how close a drag leaves the pose to the converged one, and how fast it gets there.
+add_subdirectory(drag)
+
 # The CGAL peer benchmark, only where CGAL is installed (it is no dependency of the project).
 find_package(CGAL QUIET)
 if(CGAL_FOUND)

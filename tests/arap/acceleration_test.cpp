@@ -132,6 +132,62 @@ TEST(Lbfgs, EnergyNeverRisesAndConvergesToThePlainResult) {
   }
 }
 
+// A small move of the targets alone (a drag's frame) keeps L-BFGS's curvature pairs once its
+// steps have begun: after one plain step it steps again at once, where a change of constraints
+// or pose waits nine plain iterations or more, and it still ends where a fresh run from the
+// same pose does. A large move (a typed transform) waits as after any change.
+TEST(Lbfgs, ASmallMoveOfTargetsKeepsTheCurvaturePairs) {
+  const arap::Mesh tube = arap::makeTube(64, 24);
+  const arap::Scenario scenario = arap::makeBendScenario(tube);
+  const auto model = arap::buildModel(tube, WeightType::CotanClamped, EnergyType::Spokes);
+  const auto partWay = [&](double a) {
+    arap::Constraints c = scenario.constraints;
+    c.handles[0].transform.translate *= a;
+    c.handles[0].transform.degrees *= a;
+    return c;
+  };
+  auto local = arap::makeCpuLocalStep(model);
+  const arap::DeformerOptions options{.acceleration = Acceleration::Lbfgs};
+  arap::Deformer carried(model, *local, options);
+  ASSERT_TRUE(carried.setConstraints(partWay(0.9995)).ok());
+  carried.run(20000);
+  ASSERT_TRUE(carried.converged());
+  const arap::Positions start = carried.positions();
+  const int pairs = carried.lbfgsPairs();
+  ASSERT_GT(pairs, 1);
+
+  carried.setTargets(scenario.constraints);
+  EXPECT_FALSE(carried.converged());  // the stopping rule starts over
+  EXPECT_EQ(carried.lbfgsPairs(), pairs);
+  std::vector<arap::IterationStats> stats = carried.run(20000);
+  ASSERT_TRUE(carried.converged());
+  ASSERT_GT(stats.size(), 3u);
+  EXPECT_LT(stats[0].residual, 1e-4);  // a small move, as a frame of a drag
+  EXPECT_FALSE(stats[0].accelerated);  // along the move's jump: a plain step
+  EXPECT_TRUE(stats[1].accelerated || stats[2].accelerated)
+      << "no L-BFGS step right after the move: the pairs were not kept";
+  for (std::size_t k = 1; k < stats.size(); ++k)
+    EXPECT_LE(stats[k].energy, stats[k - 1].energy * (1 + 1e-13) + 1e-300) << "iteration " << k;
+
+  // A fresh run of the same problem from the same pose: no pairs, the usual wait.
+  arap::Deformer fresh(model, *local, options);
+  ASSERT_TRUE(fresh.setConstraints(scenario.constraints).ok());
+  fresh.setPositions(start);
+  EXPECT_EQ(fresh.lbfgsPairs(), 0);
+  const std::vector<arap::IterationStats> freshStats = fresh.run(20000);
+  ASSERT_TRUE(fresh.converged());
+  for (int k = 0; k < 9; ++k) EXPECT_FALSE(freshStats[k].accelerated) << "iteration " << k;
+  EXPECT_LT(rmsOverDiagonal(carried.positions(), fresh.positions()), 1e-7);
+
+  // Back to half way: a large move, whose first residual is above the wait's floor.
+  carried.setTargets(partWay(0.5));
+  stats = carried.run(20000);
+  ASSERT_TRUE(carried.converged());
+  ASSERT_GT(stats.size(), 10u);
+  EXPECT_GT(stats[0].residual, 1e-4);
+  for (int k = 0; k < 9; ++k) EXPECT_FALSE(stats[k].accelerated) << "iteration " << k;
+}
+
 // Plain iterations contract slowly, so their steps get small long before the pose is close:
 // a run that reports convergence must be within (a small multiple of) its tolerance of the
 // solution, which a test on the step or on the energy change alone would not give.

@@ -60,7 +60,8 @@ class Deformer {
   Result<void> setConstraints(const Constraints& constraints, SolverKind kind = SolverKind::Auto);
   /// Installs a system built elsewhere (e.g. on a worker thread) for these constraints.
   void setSystem(std::shared_ptr<const System> system, const Constraints& constraints);
-  /// Moves targets without refactoring; the constrained set must equal the system's.
+  /// Moves targets without refactoring; the constrained set must equal the system's. The
+  /// stopping rule starts over; L-BFGS keeps its curvature pairs once its steps have begun.
   void setTargets(const Constraints& constraints);
 
   /// Runs one local/global iteration (accelerated when the options say so).
@@ -75,6 +76,8 @@ class Deformer {
   /// Converged under the stopping rule since the last change of constraints, targets or pose.
   bool converged() const { return monitor_.converged(); }
   const ConvergenceMonitor& monitor() const { return monitor_; }
+  /// The curvature pairs L-BFGS holds (0 with another acceleration).
+  int lbfgsPairs() const;
 
   const DeformerOptions& options() const { return options_; }
   /// Changes acceleration, window or tolerance; the acceleration's history starts over.
@@ -92,7 +95,9 @@ class Deformer {
   double energy();
 
  private:
-  void changed();                                         // the problem or the pose changed
+  /// The problem or the pose changed; `keepLbfgsPairs` for a move of targets alone.
+  void changed(bool keepLbfgsPairs = false);
+  void applyTargets(const Constraints& constraints);      // constraints_ and their targets in
   void ensureFit(double& ms);                             // rhs_ and energy_ for positions_
   void solvePlain(IterationStats& stats);                 // image_ ← G(free_), and the residual
   void moveTo(FreeVectors& free, IterationStats& stats);  // free_ ← free (swapped), fitted
@@ -123,6 +128,8 @@ class Deformer {
   FreeVectors previousFree_, previousImage_;  // x_{k−1} and G(x_{k−1}): the plain map's rate
   int sinceChange_ = 0;                       // iterations since the last change
   double firstResidual_ = 0;                  // the residual of the first of them
+  bool lbfgsStepping_ = false;  // L-BFGS has stepped since the last change other than targets
+  bool carried_ = false;        // its pairs came through a move of targets: no wait to settle
   ConvergenceMonitor monitor_;
 };
 

@@ -102,23 +102,44 @@ Result<void> Deformer::setConstraints(const Constraints& constraints, SolverKind
 
 void Deformer::setSystem(std::shared_ptr<const System> system, const Constraints& constraints) {
   system_ = std::move(system);
-  setTargets(constraints);
+  applyTargets(constraints);
+  changed();
   gatherFree();
 }
 
 void Deformer::setTargets(const Constraints& constraints) {
+  applyTargets(constraints);
+  // A move of targets alone (a drag) keeps L-BFGS's curvature pairs once its steps have begun:
+  // the map's Jacobian changes with the targets only through the rotations, so the pairs still
+  // describe it, where starting over gave a drag plain steps only (a frame runs a few
+  // iterations, fewer than the wait after a change). The pair across the move is not formed,
+  // and the stopping rule starts over as after any change.
+  const bool carry = lbfgsStepping_ && lbfgs_->pairs() > 0;
+  changed(carry);
+}
+
+int Deformer::lbfgsPairs() const {
+  return lbfgs_->pairs();
+}
+
+void Deformer::applyTargets(const Constraints& constraints) {
   constraints_ = constraints;
   constraints_.applyTargets(model_.rest.positions, positions_);
   if (system_) system_->constrainedTerm(positions_, constrained_);
-  changed();
 }
 
-void Deformer::changed() {
+void Deformer::changed(bool keepLbfgsPairs) {
   fitValid_ = false;
   checkPending_ = false;
   sinceChange_ = 0;
   anderson_->reset();
-  lbfgs_->reset();
+  if (keepLbfgsPairs) {
+    lbfgs_->keepPairsOnly();  // and lbfgsStepping_ stays true, through frames of one iteration
+  } else {
+    lbfgs_->reset();
+    lbfgsStepping_ = false;
+  }
+  carried_ = keepLbfgsPairs;
   monitor_.reset();
 }
 
@@ -196,9 +217,16 @@ IterationStats Deformer::iterate() {
   const bool guardByResidual = model_.energyType == EnergyType::SrArap;
   const bool lbfgs = options_.acceleration == Acceleration::Lbfgs && !guardByResidual;
   const double settledFraction = lbfgs ? kLbfgsSettledFraction : kSettledFraction;
+  // After a move of targets with the pairs carried through it, only the first step is plain:
+  // the quasi-Newton direction there, along the jump the move made, was refused by the line
+  // search at each frame of a simulated drag (igea, 51k free vertices), costing two fits. A
+  // move that is no small step (its first residual above the floor of the wait, 1e-4 of the
+  // diagonal: a typed transform, not a frame of a drag) waits as after any change.
+  if (carried_ && sinceChange_ == 1 && stats.residual > kSettledResidual) carried_ = false;
   const bool settling =
-      sinceChange_ < kPlainIterations ||
-      stats.residual > std::max(settledFraction * firstResidual_, kSettledResidual);
+      carried_ ? sinceChange_ < 2
+               : sinceChange_ < kPlainIterations ||
+                     stats.residual > std::max(settledFraction * firstResidual_, kSettledResidual);
 
   if (guardByResidual && checkPending_) {
     checkPending_ = false;
@@ -236,6 +264,7 @@ IterationStats Deformer::iterate() {
       ap_.noalias() = ax_ - b_;
       lbfgs_->record(free_, ax_, p_, ap_);
       step = !settling && lbfgs_->pairs() > 0;
+      lbfgsStepping_ = lbfgsStepping_ || step;
       if (step) lbfgs_->direction(p_, direction_);
     }
     stats.accelMs = msSince(phase);

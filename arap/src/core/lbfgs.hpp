@@ -21,6 +21,9 @@ class Lbfgs {
 
   /// Forgets the history (the problem changed, or a direction failed).
   void reset();
+  /// Keeps the pairs but forgets the last recorded iterate, so that no pair is formed across a
+  /// change of the map (targets moved): the next record() starts a new pair.
+  void keepPairsOnly() { havePrevious_ = false; }
   /// Records the iterate x with p = x − G(x) and their products with L_ff (ax = L_ff x,
   /// ap = L_ff p); the pair from the last recorded iterate joins the history when its
   /// curvature is positive.
