@@ -103,16 +103,19 @@ int main(int argc, char** argv) {
 
   // Poses at these iteration counts after the release, compared with the converged one below.
   const std::vector<int> checkpoints = {0, 10, 20, 40, 80, 160, 320, 640};
-  std::vector<std::pair<int, arap::Positions>> poses;
-  std::vector<double> times;
+  struct Checkpoint {
+    int iterations;
+    double ms;
+    arap::Positions pose;
+  };
+  std::vector<Checkpoint> poses;
   int done = 0, acceleratedAfter = 0;
   begin = Clock::now();
   for (int k : checkpoints) {
     for (; done < k && !deformer.converged(); ++done)
       acceleratedAfter += deformer.iterate().accelerated;
     if (done < k) break;  // converged first
-    poses.emplace_back(k, deformer.positions());
-    times.push_back(msSince(begin));
+    poses.push_back({k, msSince(begin), deformer.positions()});
   }
   for (; !deformer.converged(); ++done) acceleratedAfter += deformer.iterate().accelerated;
   const double releaseMs = msSince(begin);
@@ -126,10 +129,10 @@ int main(int argc, char** argv) {
   std::printf(
       "after the release: iterations, ms, largest distance to the converged pose "
       "(over the diagonal)\n");
-  for (std::size_t i = 0; i < poses.size(); ++i) {
+  for (const Checkpoint& c : poses) {
     const double largest =
-        std::sqrt((poses[i].second - deformer.positions()).rowwise().squaredNorm().maxCoeff());
-    std::printf("  %5d  %8.0f  %.2e\n", poses[i].first, times[i], largest / diagonal);
+        std::sqrt((c.pose - deformer.positions()).rowwise().squaredNorm().maxCoeff());
+    std::printf("  %5d  %8.0f  %.2e\n", c.iterations, c.ms, largest / diagonal);
   }
   std::printf("converged after %d iterations (%d accelerated), %.0f ms\n", done, acceleratedAfter,
               releaseMs);

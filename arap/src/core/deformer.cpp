@@ -114,8 +114,9 @@ void Deformer::setTargets(const Constraints& constraints) {
   // describe it, where starting over gave a drag plain steps only (a frame runs a few
   // iterations, fewer than the wait after a change). The pair across the move is not formed,
   // and the stopping rule starts over as after any change.
-  const bool carry = lbfgsStepping_ && lbfgs_->pairs() > 0;
-  changed(carry);
+  // (L-BFGS steps only with pairs, and every reset of its history goes through changed(), which
+  // clears lbfgsStepping_: so while it is set there are pairs to keep.)
+  changed(lbfgsStepping_);
 }
 
 int Deformer::lbfgsPairs() const {
